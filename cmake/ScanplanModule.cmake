@@ -50,9 +50,10 @@ function(scanplan_module NAME)
   endif()
 endfunction()
 
-# scanplan_test(NAME SOURCES ... LIBS ...): a GoogleTest executable registered with CTest.
+# scanplan_test(NAME SOURCES ... LIBS ... [LABELS ...]): a GoogleTest executable registered
+# with CTest; LABELS (e.g. "slow") select it with `ctest -L` / `ctest -LE`.
 function(scanplan_test NAME)
-  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
+  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS;LABELS" ${ARGN})
   add_executable(${NAME} ${ARG_SOURCES})
   target_link_libraries(${NAME} PRIVATE ${ARG_LIBS} GTest::gmock GTest::gtest_main)
   target_compile_definitions(${NAME} PRIVATE
@@ -60,6 +61,9 @@ function(scanplan_test NAME)
       SCANPLAN_TEST_DATA_DIR="${SCANPLAN_TEST_DATA_DIR}"
       SCANPLAN_BINARY_DIR="${PROJECT_BINARY_DIR}")
   scanplan_apply_flags(${NAME})
-  gtest_discover_tests(${NAME} DISCOVERY_TIMEOUT 60
-                       PROPERTIES ENVIRONMENT "OMP_NUM_THREADS=2")
+  set(properties ENVIRONMENT "OMP_NUM_THREADS=2")
+  if(ARG_LABELS)
+    list(APPEND properties LABELS "${ARG_LABELS}")
+  endif()
+  gtest_discover_tests(${NAME} DISCOVERY_TIMEOUT 60 PROPERTIES ${properties})
 endfunction()

@@ -2,7 +2,12 @@
 file(GLOB cross_tests CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/*_test.cc")
 foreach(source IN LISTS cross_tests)
   get_filename_component(name ${source} NAME_WE)
-  scanplan_test(${name} SOURCES ${source} LIBS scanplan_mission scanplan_sim scanplan_io scanplan_geometry scanplan_util)
+  # recon_*_test runs COLMAP on photos for minutes: label "slow" (CI runs it too).
+  set(labels)
+  if(name MATCHES "^recon_")
+    set(labels slow)
+  endif()
+  scanplan_test(${name} SOURCES ${source} LIBS ${SCANPLAN_ALL_MODULES} LABELS ${labels})
   # CLI tests run the built binary.
   add_dependencies(${name} scanplan)
   target_compile_definitions(${name} PRIVATE SCANPLAN_CLI="$<TARGET_FILE:scanplan>"

@@ -39,5 +39,6 @@ Command RegisterRender(CLI::App& app);
 Command RegisterFly(CLI::App& app);
 Command RegisterSurvey(CLI::App& app);
 Command RegisterScene(CLI::App& app);
+Command RegisterRecon(CLI::App& app);
 
 }  // namespace scanplan::cli

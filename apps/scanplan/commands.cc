@@ -9,6 +9,7 @@ std::vector<Command> RegisterCommands(CLI::App& app) {
       RegisterFly(app),
       RegisterSurvey(app),
       RegisterScene(app),
+      RegisterRecon(app),
   };
 }
 
