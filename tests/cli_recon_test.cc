@@ -33,8 +33,8 @@ TEST_F(CliReconTest, EmptyPhotoFolderExitsOne) {
 }
 
 TEST_F(CliReconTest, BadCameraAndMatchingAreNamed) {
-  const std::string base = "recon --gps-exif --images " + dir_.string() + " --out " +
-                           dir_.string() + "/out";
+  const std::string base =
+      "recon --gps-exif --images " + dir_.string() + " --out " + dir_.string() + "/out";
   const CliResult camera = RunCli(base + " --camera NOPE,1,2");
   EXPECT_EQ(camera.exit_code, 1);
   EXPECT_THAT(camera.err, HasSubstr("--camera"));

@@ -44,14 +44,14 @@ class ReconBlockTest : public ::testing::Test {
     fs::create_directories(dir_);
     const std::string d = dir_.string();
     ASSERT_EQ(RunCli("scene --kind block --seed 1 --out " + d + "/block.obj").exit_code, 0);
-    ASSERT_EQ(RunCli("survey --roi rect:-15,-13,14,13 --altitude 28 --camera sim640 "
-                     "--front-overlap 0.8 --side-overlap 0.6 --margin 0.25 --home -18,-18,2 --out " +
-                     d + "/survey.json")
-                  .exit_code,
-              0);
-    const CliResult fly =
-        RunCli("fly --scene " + d + "/block.obj --mission " + d + "/survey.json --out " + d +
-               "/flight");
+    ASSERT_EQ(
+        RunCli("survey --roi rect:-15,-13,14,13 --altitude 28 --camera sim640 "
+               "--front-overlap 0.8 --side-overlap 0.6 --margin 0.25 --home -18,-18,2 --out " +
+               d + "/survey.json")
+            .exit_code,
+        0);
+    const CliResult fly = RunCli("fly --scene " + d + "/block.obj --mission " + d +
+                                 "/survey.json --out " + d + "/flight");
     ASSERT_EQ(fly.exit_code, 0) << fly.err;
   }
   static void TearDownTestSuite() { fs::remove_all(dir_); }
@@ -66,9 +66,9 @@ fs::path ReconBlockTest::dir_;
 
 TEST_F(ReconBlockTest, KnownPosesThenSfmOnTheSameDatabase) {
   const std::string d = dir_.string();
-  const CliResult known = RunCli("recon --images " + d + "/flight/images --poses " + d +
-                                 "/flight/sparse --truth-mesh " + d + "/block.obj --out " + d +
-                                 "/known");
+  const CliResult known =
+      RunCli("recon --images " + d + "/flight/images --poses " + d +
+             "/flight/sparse --truth-mesh " + d + "/block.obj --out " + d + "/known");
   ASSERT_EQ(known.exit_code, 0) << known.err;
   EXPECT_THAT(known.out, HasSubstr("40 of 40 photos registered"));
   const nlohmann::json report = Report(dir_ / "known");
@@ -98,9 +98,9 @@ TEST_F(ReconBlockTest, KnownPosesThenSfmOnTheSameDatabase) {
   EXPECT_TRUE(free_space->IsKnownFree(Eigen::Vector3d(0, 0, 20)));
   EXPECT_FALSE(free_space->IsKnownFree(Eigen::Vector3d(0, 0, -3)));
 
-  const CliResult sfm = RunCli("recon --sfm --images " + d + "/flight/images --poses " + d +
-                               "/flight/sparse --database " + d + "/known/database.db --truth-mesh " +
-                               d + "/block.obj --out " + d + "/sfm");
+  const CliResult sfm = RunCli(
+      "recon --sfm --images " + d + "/flight/images --poses " + d + "/flight/sparse --database " +
+      d + "/known/database.db --truth-mesh " + d + "/block.obj --out " + d + "/sfm");
   ASSERT_EQ(sfm.exit_code, 0) << sfm.err;
   const nlohmann::json sfm_report = Report(dir_ / "sfm");
   std::printf("sfm: %s\n", sfm_report.dump().c_str());

@@ -5,10 +5,10 @@
 // of the same flight (UTM 15N with an offset, heights as in the EXIF).
 // Slow (COLMAP, about 2 minutes on 2 cores); CTest label "slow".
 
-#include <GeographicLib/UTMUPS.hpp>
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <GeographicLib/UTMUPS.hpp>
 #include <algorithm>
 #include <filesystem>
 #include <nanoflann.hpp>
@@ -42,8 +42,9 @@ struct CloudAdaptor {
     return false;
   }
 };
-using KdTree = nanoflann::KDTreeSingleIndexAdaptor<
-    nanoflann::L2_Simple_Adaptor<double, CloudAdaptor>, CloudAdaptor, 3>;
+using KdTree =
+    nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<double, CloudAdaptor>,
+                                        CloudAdaptor, 3>;
 
 TEST(ReconBrightonTest, RealPhotosRegisterAndLieOnTheOdmCloud) {
   if (!fs::exists(kData / "images")) {

@@ -41,9 +41,9 @@ std::string Summary(const ReconReport& r) {
   std::string text = fmt::format(
       "recon: {} of {} photos registered ({} new), {} points, {:.2f} px mean reprojection error, "
       "{} pairs matched ({} selected of {}), preview mesh {} triangles, free space {:.0f} m^3",
-      r.num_registered, r.num_images, r.num_new_images, r.num_points,
-      r.mean_reprojection_error_px, r.num_pairs_matched, r.num_pairs_selected,
-      r.num_exhaustive_pairs, r.mesh_triangles, r.free_volume_m3);
+      r.num_registered, r.num_images, r.num_new_images, r.num_points, r.mean_reprojection_error_px,
+      r.num_pairs_matched, r.num_pairs_selected, r.num_exhaustive_pairs, r.mesh_triangles,
+      r.free_volume_m3);
   if (r.alignment) {
     text += fmt::format(", georeferenced on {} cameras (rmse {:.3f} m, scale {:.4f})",
                         r.alignment->num_inliers, r.alignment->rmse_m,
@@ -84,21 +84,20 @@ Status Run(const ReconArgs& args) {
   }
   if (!args.origin.empty()) {
     ASSIGN_OR_RETURN(const Eigen::Vector3d origin, ParseVector3(args.origin, "--origin"));
-    options.origin =
-        GeodeticPoint{.latitude_deg = origin.x(), .longitude_deg = origin.y(), .height_m = origin.z()};
+    options.origin = GeodeticPoint{
+        .latitude_deg = origin.x(), .longitude_deg = origin.y(), .height_m = origin.z()};
   }
   // Consumer GPS is good to a few metres; simulated or RTK poses to centimetres.
   options.alignment.inlier_threshold_m =
       args.alignment_threshold_m > 0 ? args.alignment_threshold_m : (args.gps_exif ? 5.0 : 0.5);
   options.colmap.time_limit_s = args.time_limit_s;
-  const ReconInput input{.images_dir = args.images,
-                         .poses_model = args.poses,
-                         .database = args.database,
-                         .out_dir = args.out,
-                         .truth_model = args.truth.empty() && !args.gps_exif && args.sfm
-                                            ? args.poses
-                                            : args.truth,
-                         .truth_mesh = args.truth_mesh};
+  const ReconInput input{
+      .images_dir = args.images,
+      .poses_model = args.poses,
+      .database = args.database,
+      .out_dir = args.out,
+      .truth_model = args.truth.empty() && !args.gps_exif && args.sfm ? args.poses : args.truth,
+      .truth_mesh = args.truth_mesh};
   ProgressBar bar;
   ASSIGN_OR_RETURN(const ReconResult result, Reconstruct(input, options, bar.AsCallback()));
   std::printf("%s\n", Summary(result.report).c_str());

@@ -77,8 +77,9 @@ StatusOr<ColmapDatabaseContents> ReadColmapDatabase(const fs::path& path) {
   sqlite3_busy_timeout(db.get(), 5000);
 
   RETURN_IF_ERROR(ForEachRow(
-      db.get(), path, "SELECT camera_id, model, width, height, params, prior_focal_length "
-                      "FROM cameras ORDER BY camera_id",
+      db.get(), path,
+      "SELECT camera_id, model, width, height, params, prior_focal_length "
+      "FROM cameras ORDER BY camera_id",
       [&](sqlite3_stmt* row) -> Status {
         const auto camera_id = static_cast<uint32_t>(sqlite3_column_int64(row, 0));
         const int model_id = sqlite3_column_int(row, 1);
@@ -118,28 +119,27 @@ StatusOr<ColmapDatabaseContents> ReadColmapDatabase(const fs::path& path) {
       "ORDER BY images.image_id",
       [&](sqlite3_stmt* row) -> Status {
         const auto* name = reinterpret_cast<const char*>(sqlite3_column_text(row, 1));
-        contents.images.push_back(
-            {.image_id = static_cast<uint32_t>(sqlite3_column_int64(row, 0)),
-             .name = name != nullptr ? name : "",
-             .camera_id = static_cast<uint32_t>(sqlite3_column_int64(row, 2)),
-             .num_keypoints = sqlite3_column_int(row, 3)});
+        contents.images.push_back({.image_id = static_cast<uint32_t>(sqlite3_column_int64(row, 0)),
+                                   .name = name != nullptr ? name : "",
+                                   .camera_id = static_cast<uint32_t>(sqlite3_column_int64(row, 2)),
+                                   .num_keypoints = sqlite3_column_int(row, 3)});
         return OkStatus();
       }));
 
-  RETURN_IF_ERROR(ForEachRow(db.get(), path, "SELECT pair_id FROM matches",
-                             [&](sqlite3_stmt* row) -> Status {
-                               contents.matched_pairs.insert(ColmapImageIdsFromPairId(
-                                   static_cast<uint64_t>(sqlite3_column_int64(row, 0))));
-                               return OkStatus();
-                             }));
-  RETURN_IF_ERROR(ForEachRow(db.get(), path,
-                             "SELECT pair_id, rows FROM two_view_geometries WHERE rows > 0",
-                             [&](sqlite3_stmt* row) -> Status {
-                               contents.verified_pairs.insert(ColmapImageIdsFromPairId(
-                                   static_cast<uint64_t>(sqlite3_column_int64(row, 0))));
-                               contents.num_verified_matches += sqlite3_column_int64(row, 1);
-                               return OkStatus();
-                             }));
+  RETURN_IF_ERROR(
+      ForEachRow(db.get(), path, "SELECT pair_id FROM matches", [&](sqlite3_stmt* row) -> Status {
+        contents.matched_pairs.insert(
+            ColmapImageIdsFromPairId(static_cast<uint64_t>(sqlite3_column_int64(row, 0))));
+        return OkStatus();
+      }));
+  RETURN_IF_ERROR(ForEachRow(
+      db.get(), path, "SELECT pair_id, rows FROM two_view_geometries WHERE rows > 0",
+      [&](sqlite3_stmt* row) -> Status {
+        contents.verified_pairs.insert(
+            ColmapImageIdsFromPairId(static_cast<uint64_t>(sqlite3_column_int64(row, 0))));
+        contents.num_verified_matches += sqlite3_column_int64(row, 1);
+        return OkStatus();
+      }));
   return contents;
 }
 

@@ -38,11 +38,11 @@ std::pair<uint32_t, uint32_t> ColmapImageIdsFromPairId(uint64_t pair_id);
 // A snapshot of a database's contents, read in one go (the database is
 // closed again: COLMAP may write it next).
 struct ColmapDatabaseContents {
-  std::vector<ColmapDatabaseImage> images;    // by image id
-  std::vector<ColmapDatabaseCamera> cameras;  // by camera id
+  std::vector<ColmapDatabaseImage> images;                 // by image id
+  std::vector<ColmapDatabaseCamera> cameras;               // by camera id
   std::set<std::pair<uint32_t, uint32_t>> matched_pairs;   // (id1 < id2) with a matches row
   std::set<std::pair<uint32_t, uint32_t>> verified_pairs;  // with >= 1 geometrically verified match
-  int64_t num_verified_matches = 0;  // inlier matches over all verified pairs
+  int64_t num_verified_matches = 0;                        // inlier matches over all verified pairs
 
   const ColmapDatabaseImage* FindImage(const std::string& name) const;
 };

@@ -93,13 +93,19 @@ TEST_F(ColmapDatabaseTest, ReadsImagesCamerasKeypointsAndPairs) {
   Exec(path,
        "INSERT INTO images VALUES (1, 'c.jpg', 1); INSERT INTO images VALUES (2, 'a.jpg', 1);"
        "INSERT INTO images VALUES (3, 'b.jpg', 1);"
-       "INSERT INTO keypoints VALUES (1, 120, 6, NULL); INSERT INTO keypoints VALUES (2, 80, 6, NULL);"
-       "INSERT INTO matches VALUES (" + std::to_string(ColmapPairId(1, 2)) + ", 40, 2, NULL);"
-       "INSERT INTO matches VALUES (" + std::to_string(ColmapPairId(2, 3)) + ", 0, 2, NULL);"
-       "INSERT INTO two_view_geometries VALUES (" + std::to_string(ColmapPairId(1, 2)) +
-       ", 33, 2, NULL, 2);"
-       "INSERT INTO two_view_geometries VALUES (" + std::to_string(ColmapPairId(2, 3)) +
-       ", 0, 2, NULL, 0);");
+       "INSERT INTO keypoints VALUES (1, 120, 6, NULL); INSERT INTO keypoints VALUES (2, 80, 6, "
+       "NULL);"
+       "INSERT INTO matches VALUES (" +
+           std::to_string(ColmapPairId(1, 2)) +
+           ", 40, 2, NULL);"
+           "INSERT INTO matches VALUES (" +
+           std::to_string(ColmapPairId(2, 3)) +
+           ", 0, 2, NULL);"
+           "INSERT INTO two_view_geometries VALUES (" +
+           std::to_string(ColmapPairId(1, 2)) +
+           ", 33, 2, NULL, 2);"
+           "INSERT INTO two_view_geometries VALUES (" +
+           std::to_string(ColmapPairId(2, 3)) + ", 0, 2, NULL, 0);");
   const auto contents = ReadColmapDatabase(path);
   ASSERT_TRUE(contents.ok()) << contents.status().message();
   ASSERT_EQ(contents->cameras.size(), 1u);
@@ -112,8 +118,7 @@ TEST_F(ColmapDatabaseTest, ReadsImagesCamerasKeypointsAndPairs) {
   EXPECT_EQ(a->num_keypoints, 80);
   EXPECT_EQ(contents->FindImage("b.jpg")->num_keypoints, 0);
   EXPECT_EQ(contents->FindImage("zzz.jpg"), nullptr);
-  EXPECT_EQ(contents->matched_pairs,
-            (std::set<std::pair<uint32_t, uint32_t>>{{1, 2}, {2, 3}}));
+  EXPECT_EQ(contents->matched_pairs, (std::set<std::pair<uint32_t, uint32_t>>{{1, 2}, {2, 3}}));
   EXPECT_EQ(contents->verified_pairs, (std::set<std::pair<uint32_t, uint32_t>>{{1, 2}}));
   EXPECT_EQ(contents->num_verified_matches, 33);
 }

@@ -76,7 +76,8 @@ Status ColmapRunnerOptions::Check() const {
         "ColmapRunnerOptions::num_threads = {} must be -1 (all cores) or >= 1", num_threads));
   }
   if (log_dir.empty()) {
-    return InvalidArgumentError("ColmapRunnerOptions::log_dir is empty: name a folder for the logs");
+    return InvalidArgumentError(
+        "ColmapRunnerOptions::log_dir is empty: name a folder for the logs");
   }
   return OkStatus();
 }
@@ -110,9 +111,9 @@ StatusOr<ColmapRunner> ColmapRunner::Create(const ColmapRunnerOptions& options) 
 // anything it started, and sends both output streams to the log file.
 StatusOr<ColmapRun> ColmapRunner::Run(const std::string& command, const ColmapArgs& args,
                                       const ProgressCallback& progress) {
-  ColmapRun run{.command = command,
-                .log_path = options_.log_dir / fmt::format("{:02d}_{}.log", runs_.size() + 1,
-                                                           command)};
+  ColmapRun run{
+      .command = command,
+      .log_path = options_.log_dir / fmt::format("{:02d}_{}.log", runs_.size() + 1, command)};
   std::vector<std::string> argv_storage = {executable_.string(), command};
   for (const auto& [name, value] : args) {
     argv_storage.push_back(name);
@@ -188,8 +189,8 @@ StatusOr<ColmapRun> ColmapRunner::Run(const std::string& command, const ColmapAr
       while (waitpid(pid, &wait_status, 0) < 0 && errno == EINTR) {
       }
       if (stopped_because == "was cancelled") {
-        return CancelledError(fmt::format("colmap {} was cancelled; its log is {}", command,
-                                          run.log_path.string()));
+        return CancelledError(
+            fmt::format("colmap {} was cancelled; its log is {}", command, run.log_path.string()));
       }
       return UnavailableError(FailureMessage(command, run.log_path, stopped_because));
     }
@@ -197,10 +198,10 @@ StatusOr<ColmapRun> ColmapRunner::Run(const std::string& command, const ColmapAr
   }
   run.seconds = timer.ElapsedSeconds();
   if (WIFSIGNALED(wait_status)) {
-    return UnavailableError(FailureMessage(
-        command, run.log_path,
-        fmt::format("was killed by signal {} ({})", WTERMSIG(wait_status),
-                    strsignal(WTERMSIG(wait_status)))));
+    return UnavailableError(
+        FailureMessage(command, run.log_path,
+                       fmt::format("was killed by signal {} ({})", WTERMSIG(wait_status),
+                                   strsignal(WTERMSIG(wait_status)))));
   }
   if (WEXITSTATUS(wait_status) != 0) {
     return UnavailableError(FailureMessage(

@@ -35,9 +35,9 @@ struct ColmapRunnerOptions {
 
 // One finished COLMAP command.
 struct ColmapRun {
-  std::string command;               // e.g. "feature_extractor"
-  std::filesystem::path log_path;    // its stdout and stderr
-  double seconds = 0.0;              // wall time
+  std::string command;             // e.g. "feature_extractor"
+  std::filesystem::path log_path;  // its stdout and stderr
+  double seconds = 0.0;            // wall time
 };
 
 // A COLMAP argument: "--name" and its value ("--SiftExtraction.use_gpu", "0").

@@ -73,7 +73,8 @@ TEST_F(ColmapRunnerTest, RunsWithArgumentsHeadlessAndLogsOutput) {
 }
 
 TEST_F(ColmapRunnerTest, FailureNamesTheLogAndQuotesItsEnd) {
-  auto runner = ColmapRunner::Create(Options(FakeColmap("echo 'Check failed: bad thing' >&2; exit 3")));
+  auto runner =
+      ColmapRunner::Create(Options(FakeColmap("echo 'Check failed: bad thing' >&2; exit 3")));
   ASSERT_TRUE(runner.ok());
   const auto run = runner->Run("mapper", {});
   ASSERT_FALSE(run.ok());

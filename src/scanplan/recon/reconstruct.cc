@@ -35,9 +35,12 @@ std::string_view ReconModeName(ReconMode mode) {
 }
 std::string_view MatchingModeName(MatchingMode mode) {
   switch (mode) {
-    case MatchingMode::kAuto: return "auto";
-    case MatchingMode::kPairs: return "pairs";
-    case MatchingMode::kExhaustive: return "exhaustive";
+    case MatchingMode::kAuto:
+      return "auto";
+    case MatchingMode::kPairs:
+      return "pairs";
+    case MatchingMode::kExhaustive:
+      return "exhaustive";
   }
   return "?";
 }
@@ -47,7 +50,7 @@ struct Photo {
   std::string name;  // file name = COLMAP image name
   fs::path path;
   int width = 0, height = 0;
-  std::optional<Rigid3d> prior_cam_from_world;  // full prior pose
+  std::optional<Rigid3d> prior_cam_from_world;      // full prior pose
   std::optional<Eigen::Vector3d> reference_center;  // known position (ENU)
 };
 
@@ -191,8 +194,8 @@ StatusOr<Inputs> LoadInputs(const ReconInput& input, const ReconOptions& options
       if (!first_exif) first_exif = exif;
     }
     inputs.origin = frame->Origin();
-    inputs.camera = options.camera ? *options.camera
-                                   : CameraFromExif(*first_exif, first.width, first.height);
+    inputs.camera =
+        options.camera ? *options.camera : CameraFromExif(*first_exif, first.width, first.height);
     inputs.camera_from_exif = !options.camera.has_value();
   }
   if (inputs.camera.width != first.width || inputs.camera.height != first.height) {
@@ -221,8 +224,8 @@ Status Replace(const fs::path& from, const fs::path& to) {
   if (fs::is_directory(to, error)) RETURN_IF_ERROR(RemoveAll(to));
   fs::rename(from, to, error);
   if (error) {
-    return FailedPreconditionError(fmt::format("cannot move {} to {}: {}", from.string(),
-                                               to.string(), error.message()));
+    return FailedPreconditionError(
+        fmt::format("cannot move {} to {}: {}", from.string(), to.string(), error.message()));
   }
   return OkStatus();
 }
@@ -274,8 +277,11 @@ std::vector<double> ClosestDistances(const RayCaster& truth,
 
 ordered_json SummaryJson(const std::optional<DistanceSummary>& s) {
   if (!s) return nullptr;
-  return ordered_json{{"count", s->count}, {"mean", s->mean},  {"median", s->median},
-                      {"p90", s->p90},     {"max", s->max}};
+  return ordered_json{{"count", s->count},
+                      {"mean", s->mean},
+                      {"median", s->median},
+                      {"p90", s->p90},
+                      {"max", s->max}};
 }
 
 // Runs one pipeline step, recording its time.
@@ -307,8 +313,8 @@ Status ReconOptions::Check() const {
         "positions only: use SfM mode with GPS");
   }
   if (exhaustive_max_images < 2) {
-    return InvalidArgumentError(fmt::format(
-        "ReconOptions::exhaustive_max_images = {} must be >= 2", exhaustive_max_images));
+    return InvalidArgumentError(fmt::format("ReconOptions::exhaustive_max_images = {} must be >= 2",
+                                            exhaustive_max_images));
   }
   if (max_image_size < 100) {
     return InvalidArgumentError(
@@ -399,8 +405,7 @@ StatusOr<ReconResult> Reconstruct(const ReconInput& input, const ReconOptions& o
   }
   report.num_images = static_cast<int>(inputs.photos.size());
   report.origin = inputs.origin;
-  const fs::path database = input.database.empty() ? input.out_dir / "database.db"
-                                                    : input.database;
+  const fs::path database = input.database.empty() ? input.out_dir / "database.db" : input.database;
   ASSIGN_OR_RETURN(ColmapDatabaseContents db_before, ReadColmapDatabase(database));
   std::set<std::string> photo_names;
   for (const Photo& photo : inputs.photos) photo_names.insert(photo.name);
@@ -440,23 +445,22 @@ StatusOr<ReconResult> Reconstruct(const ReconInput& input, const ReconOptions& o
   if (!new_photos.empty()) {
     RETURN_IF_ERROR(WriteLines(work / "new_images.txt", new_photos));
     const auto [model_name, params] = ColmapCameraArgs(inputs.camera);
-    ColmapArgs args = {{"--database_path", database.string()},
-                       {"--image_path", input.images_dir.string()},
-                       {"--image_list_path", (work / "new_images.txt").string()},
-                       {"--ImageReader.camera_model", model_name},
-                       {"--ImageReader.single_camera", "1"},
-                       {"--SiftExtraction.use_gpu", "0"},
-                       {"--SiftExtraction.num_threads", threads},
-                       {"--SiftExtraction.max_image_size", std::to_string(options.max_image_size)},
-                       {"--SiftExtraction.max_num_features",
-                        std::to_string(options.max_num_features)}};
+    ColmapArgs args = {
+        {"--database_path", database.string()},
+        {"--image_path", input.images_dir.string()},
+        {"--image_list_path", (work / "new_images.txt").string()},
+        {"--ImageReader.camera_model", model_name},
+        {"--ImageReader.single_camera", "1"},
+        {"--SiftExtraction.use_gpu", "0"},
+        {"--SiftExtraction.num_threads", threads},
+        {"--SiftExtraction.max_image_size", std::to_string(options.max_image_size)},
+        {"--SiftExtraction.max_num_features", std::to_string(options.max_num_features)}};
     if (!inputs.camera_from_exif) args.push_back({"--ImageReader.camera_params", params});
     for (const ColmapDatabaseCamera& camera : db_before.cameras) {
-      const bool same = inputs.camera_from_exif
-                            ? camera.camera.model == inputs.camera.model &&
-                                  camera.camera.width == inputs.camera.width &&
-                                  camera.camera.height == inputs.camera.height
-                            : SameCamera(camera.camera, inputs.camera);
+      const bool same = inputs.camera_from_exif ? camera.camera.model == inputs.camera.model &&
+                                                      camera.camera.width == inputs.camera.width &&
+                                                      camera.camera.height == inputs.camera.height
+                                                : SameCamera(camera.camera, inputs.camera);
       if (same) {
         args.push_back({"--ImageReader.existing_camera_id", std::to_string(camera.camera_id)});
         break;
@@ -477,10 +481,10 @@ StatusOr<ReconResult> Reconstruct(const ReconInput& input, const ReconOptions& o
   for (const Photo& photo : inputs.photos) {
     const ColmapDatabaseImage* in_db = db.FindImage(photo.name);
     if (in_db == nullptr || in_db->num_keypoints == 0) {
-      return UnavailableError(fmt::format(
-          "colmap feature_extractor found no features in {}; the photo may be blank or "
-          "unreadable to COLMAP; see {}",
-          photo.path.string(), (work / "logs").string()));
+      return UnavailableError(
+          fmt::format("colmap feature_extractor found no features in {}; the photo may be blank or "
+                      "unreadable to COLMAP; see {}",
+                      photo.path.string(), (work / "logs").string()));
     }
   }
 
@@ -489,7 +493,8 @@ StatusOr<ReconResult> Reconstruct(const ReconInput& input, const ReconOptions& o
   const int n = static_cast<int>(inputs.photos.size());
   report.num_exhaustive_pairs = n * (n - 1) / 2;
   bool all_have_priors = true;
-  for (const Photo& photo : inputs.photos) all_have_priors &= photo.prior_cam_from_world.has_value();
+  for (const Photo& photo : inputs.photos)
+    all_have_priors &= photo.prior_cam_from_world.has_value();
   bool exhaustive = options.matching == MatchingMode::kExhaustive ||
                     (options.matching == MatchingMode::kAuto &&
                      (n <= options.exhaustive_max_images || !all_have_priors));
@@ -579,18 +584,17 @@ StatusOr<ReconResult> Reconstruct(const ReconInput& input, const ReconOptions& o
     const fs::path mapper_dir = work / "mapper";
     fs::create_directories(mapper_dir, error);
 
-    ASSIGN_OR_RETURN(const ColmapRun mapper_run,
-                     colmap.Run("mapper",
-                                {{"--database_path", database.string()},
-                                 {"--image_path", input.images_dir.string()},
-                                 {"--output_path", mapper_dir.string()},
-                                 {"--Mapper.num_threads", threads},
-                                 {"--Mapper.ba_refine_focal_length",
-                                  options.refine_focal_length ? "1" : "0"},
-                                 {"--Mapper.ba_refine_extra_params",
-                                  options.refine_distortion ? "1" : "0"},
-                                 {"--Mapper.ba_refine_principal_point", "0"}},
-                                colmap_progress));
+    ASSIGN_OR_RETURN(
+        const ColmapRun mapper_run,
+        colmap.Run("mapper",
+                   {{"--database_path", database.string()},
+                    {"--image_path", input.images_dir.string()},
+                    {"--output_path", mapper_dir.string()},
+                    {"--Mapper.num_threads", threads},
+                    {"--Mapper.ba_refine_focal_length", options.refine_focal_length ? "1" : "0"},
+                    {"--Mapper.ba_refine_extra_params", options.refine_distortion ? "1" : "0"},
+                    {"--Mapper.ba_refine_principal_point", "0"}},
+                   colmap_progress));
     ASSIGN_OR_RETURN(MapperModel mapped, LargestMapperModel(mapper_dir, mapper_run.log_path));
     model = std::move(mapped.model);
 
@@ -624,16 +628,17 @@ StatusOr<ReconResult> Reconstruct(const ReconInput& input, const ReconOptions& o
       const fs::path aligned_dir = work / "model_aligner";
       fs::create_directories(aligned_dir, error);
       RETURN_IF_ERROR(WriteLines(work / "reference_positions.txt", reference_lines));
-      const StatusOr<ColmapRun> aligned = colmap.Run(
-          "model_aligner",
-          {{"--input_path", mapped.dir.string()},
-           {"--output_path", aligned_dir.string()},
-           {"--ref_images_path", (work / "reference_positions.txt").string()},
-           {"--ref_is_gps", "0"},
-           {"--alignment_type", "custom"},
-           {"--robust_alignment", "1"},
-           {"--robust_alignment_max_error", fmt::format("{}", options.alignment.inlier_threshold_m)}},
-          colmap_progress);
+      const StatusOr<ColmapRun> aligned =
+          colmap.Run("model_aligner",
+                     {{"--input_path", mapped.dir.string()},
+                      {"--output_path", aligned_dir.string()},
+                      {"--ref_images_path", (work / "reference_positions.txt").string()},
+                      {"--ref_is_gps", "0"},
+                      {"--alignment_type", "custom"},
+                      {"--robust_alignment", "1"},
+                      {"--robust_alignment_max_error",
+                       fmt::format("{}", options.alignment.inlier_threshold_m)}},
+                     colmap_progress);
       if (aligned.ok() && IsColmapModelDir(aligned_dir)) {
         ASSIGN_OR_RETURN(const ColmapModel theirs, ReadColmapModel(aligned_dir));
         report.model_aligner_difference_m = PoseErrors(model, theirs).first;
@@ -655,9 +660,9 @@ StatusOr<ReconResult> Reconstruct(const ReconInput& input, const ReconOptions& o
         (work / "logs").string()));
   }
   if (report.num_points == 0) {
-    return FailedPreconditionError(fmt::format(
-        "COLMAP triangulated no points from {} registered photos; logs in {}",
-        report.num_registered, (work / "logs").string()));
+    return FailedPreconditionError(
+        fmt::format("COLMAP triangulated no points from {} registered photos; logs in {}",
+                    report.num_registered, (work / "logs").string()));
   }
   if (truth) {
     const auto [centers, rotations] = PoseErrors(model, *truth);

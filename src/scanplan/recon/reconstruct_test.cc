@@ -141,8 +141,8 @@ TEST_F(ReconstructTest, CameraOfAnotherSizeIsAnError) {
 
 TEST_F(ReconstructTest, GpsModeNeedsGeotaggedPhotos) {
   AddPhoto("a.png");  // stb writes no EXIF
-  const auto result = Reconstruct(
-      Input(), {.pose_source = PoseSource::kGpsExif, .mode = ReconMode::kSfm});
+  const auto result =
+      Reconstruct(Input(), {.pose_source = PoseSource::kGpsExif, .mode = ReconMode::kSfm});
   ASSERT_FALSE(result.ok());
   EXPECT_EQ(result.status().code(), StatusCode::kInvalidArgument);
   EXPECT_THAT(result.status().message(), HasSubstr("a.png"));
@@ -177,18 +177,30 @@ TEST_F(ReconstructTest, PoseErrorsMatchImagesByName) {
   ColmapModel truth, model;
   ASSERT_TRUE(truth.AddCamera(1, *camera).ok());
   ASSERT_TRUE(model.AddCamera(1, *camera).ok());
-  ASSERT_TRUE(truth.AddImage({.image_id = 1, .name = "a", .camera_id = 1,
-                              .cam_from_world = CamFromWorldFromYawPitch({0, 0, 10}, 0, -90)})
+  ASSERT_TRUE(truth
+                  .AddImage({.image_id = 1,
+                             .name = "a",
+                             .camera_id = 1,
+                             .cam_from_world = CamFromWorldFromYawPitch({0, 0, 10}, 0, -90)})
                   .ok());
-  ASSERT_TRUE(truth.AddImage({.image_id = 2, .name = "b", .camera_id = 1,
-                              .cam_from_world = CamFromWorldFromYawPitch({5, 0, 10}, 0, -90)})
+  ASSERT_TRUE(truth
+                  .AddImage({.image_id = 2,
+                             .name = "b",
+                             .camera_id = 1,
+                             .cam_from_world = CamFromWorldFromYawPitch({5, 0, 10}, 0, -90)})
                   .ok());
   // Same names, other ids; "a" 0.3 m off and yawed 10 degrees; "c" has no truth.
-  ASSERT_TRUE(model.AddImage({.image_id = 7, .name = "a", .camera_id = 1,
-                              .cam_from_world = CamFromWorldFromYawPitch({0, 0.3, 10}, 10, -90)})
+  ASSERT_TRUE(model
+                  .AddImage({.image_id = 7,
+                             .name = "a",
+                             .camera_id = 1,
+                             .cam_from_world = CamFromWorldFromYawPitch({0, 0.3, 10}, 10, -90)})
                   .ok());
-  ASSERT_TRUE(model.AddImage({.image_id = 8, .name = "c", .camera_id = 1,
-                              .cam_from_world = CamFromWorldFromYawPitch({9, 9, 9}, 0, -90)})
+  ASSERT_TRUE(model
+                  .AddImage({.image_id = 8,
+                             .name = "c",
+                             .camera_id = 1,
+                             .cam_from_world = CamFromWorldFromYawPitch({9, 9, 9}, 0, -90)})
                   .ok());
   const auto [centers, rotations] = PoseErrors(model, truth);
   EXPECT_EQ(centers.count, 1);
