@@ -13,7 +13,7 @@ rm -rf "$work"
 mkdir -p "$work"
 
 "$bin" scene --kind block --seed 1 --out "$work/block.obj" > /dev/null
-# 40 photos: 80 % / 60 % overlap; 80 photos: 87 % / 72 %.
+# 40 photos: 80 % / 60 % overlap; 80 photos: 89 % / 68 %.
 plan() {  # name front side
   "$bin" survey --roi rect:-15,-13,14,13 --altitude 28 --camera sim640 --front-overlap "$2" \
     --side-overlap "$3" --margin 0.25 --home -18,-18,2 --out "$work/$1.json" > /dev/null
@@ -21,7 +21,7 @@ plan() {  # name front side
   echo "$1: $(ls "$work/$1/images" | wc -l) photos"
 }
 plan n40 0.8 0.6
-plan n80 0.87 0.72
+plan n80 0.89 0.68
 
 for set in n40 n80; do
   for mode in "known-poses" "sfm"; do

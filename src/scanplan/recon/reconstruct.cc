@@ -584,18 +584,30 @@ StatusOr<ReconResult> Reconstruct(const ReconInput& input, const ReconOptions& o
     const fs::path mapper_dir = work / "mapper";
     fs::create_directories(mapper_dir, error);
 
-    ASSIGN_OR_RETURN(
-        const ColmapRun mapper_run,
+    const StatusOr<ColmapRun> mapper_run =
         colmap.Run("mapper",
                    {{"--database_path", database.string()},
                     {"--image_path", input.images_dir.string()},
                     {"--output_path", mapper_dir.string()},
                     {"--Mapper.num_threads", threads},
+                    // COLMAP drops models of under 10 photos by default; a
+                    // small flight is still a model.
+                    {"--Mapper.min_model_size", "3"},
                     {"--Mapper.ba_refine_focal_length", options.refine_focal_length ? "1" : "0"},
                     {"--Mapper.ba_refine_extra_params", options.refine_distortion ? "1" : "0"},
                     {"--Mapper.ba_refine_principal_point", "0"}},
-                   colmap_progress));
-    ASSIGN_OR_RETURN(MapperModel mapped, LargestMapperModel(mapper_dir, mapper_run.log_path));
+                   colmap_progress);
+    // The mapper exits 1 when it cannot start a model: an outcome of the
+    // photos (too little overlap or texture), not a broken COLMAP.
+    if (!mapper_run.ok() && mapper_run.status().code() == StatusCode::kUnavailable &&
+        mapper_run.status().message().find("failed to create sparse model") != std::string::npos) {
+      return FailedPreconditionError(fmt::format(
+          "colmap mapper registered no images: the photos overlap too little or lack texture "
+          "({} of {} matched pairs verified); {}",
+          db.verified_pairs.size(), db.matched_pairs.size(), mapper_run.status().message()));
+    }
+    if (!mapper_run.ok()) return mapper_run.status();
+    ASSIGN_OR_RETURN(MapperModel mapped, LargestMapperModel(mapper_dir, mapper_run->log_path));
     model = std::move(mapped.model);
 
     step.Start("alignment");

@@ -7,6 +7,7 @@
 
 #include "scanplan/geometry/drone_pose.h"
 #include "scanplan/io/image_io.h"
+#include "scanplan/util/random.h"
 
 namespace scanplan {
 namespace {
@@ -160,6 +161,34 @@ TEST_F(ReconstructTest, MissingColmapIsUnavailableAndKeepsEarlierResults) {
   EXPECT_EQ(result.status().code(), StatusCode::kUnavailable);
   EXPECT_THAT(result.status().message(), HasSubstr("install_deps.sh"));
   ExpectOutputUntouched();
+}
+
+// Photos of unrelated random noise: SIFT finds features, but nothing
+// matches geometrically, so the mapper registers nothing. Runs COLMAP
+// (seconds: 3 small photos).
+TEST_F(ReconstructTest, TooFewRegisteredIsFailedPreconditionAndKeepsEarlierResults) {
+  const std::vector<std::string> names = {"a.png", "b.png", "c.png"};
+  Random random(7);
+  for (const std::string& name : names) {
+    Image noise(160, 120, 3);
+    for (uint8_t& value : noise.pixels) value = static_cast<uint8_t>(random.UniformInt(256));
+    ASSERT_TRUE(WriteImage(noise, dir_ / "images" / name).ok());
+  }
+  const fs::path poses = PosesFor(names, 160, 120);
+  ReconOptions options{.mode = ReconMode::kSfm};
+  if (!ColmapRunner::Create({.log_dir = dir_ / "probe"}).ok()) GTEST_SKIP() << "no colmap";
+  const auto result = Reconstruct(Input(poses), options);
+  ASSERT_FALSE(result.ok());
+  EXPECT_EQ(result.status().code(), StatusCode::kFailedPrecondition);
+  EXPECT_THAT(result.status().message(), HasSubstr("registered no images"));
+  EXPECT_THAT(result.status().message(), HasSubstr("work-in-progress"));  // where the logs are
+  // The earlier results are untouched (the database is new, and kept).
+  std::ifstream keep(dir_ / "out" / "keep.txt");
+  std::string line;
+  std::getline(keep, line);
+  EXPECT_EQ(line, "earlier result");
+  EXPECT_TRUE(fs::exists(dir_ / "out" / "sparse" / "cameras.txt"));
+  EXPECT_FALSE(fs::exists(dir_ / "out" / "report.json"));
 }
 
 TEST_F(ReconstructTest, SummarizeGivesQuantiles) {
