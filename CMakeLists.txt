@@ -58,9 +58,13 @@ add_subdirectory(src/scanplan/geometry)
 add_subdirectory(src/scanplan/io)
 add_subdirectory(src/scanplan/sim)
 add_subdirectory(src/scanplan/recon)
+add_subdirectory(src/scanplan/analysis)
+add_subdirectory(src/scanplan/clustering)
+add_subdirectory(src/scanplan/viewpoints)
 add_subdirectory(src/scanplan/mission)
 # Every module, top to bottom: what the CLI, the cross-module tests and the benchmarks link.
-set(SCANPLAN_ALL_MODULES scanplan_mission scanplan_recon scanplan_sim scanplan_io scanplan_geometry scanplan_util)
+set(SCANPLAN_ALL_MODULES scanplan_mission scanplan_viewpoints scanplan_clustering scanplan_analysis
+    scanplan_recon scanplan_sim scanplan_io scanplan_geometry scanplan_util)
 
 add_subdirectory(apps/scanplan)
 if(SCANPLAN_BUILD_TESTS)

@@ -11,13 +11,13 @@
 #include <GeographicLib/UTMUPS.hpp>
 #include <algorithm>
 #include <filesystem>
-#include <nanoflann.hpp>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
 #include "cli_runner.h"
 #include "scanplan/geometry/geodesy.h"
+#include "scanplan/geometry/point_kd_tree.h"
 #include "scanplan/io/colmap_model.h"
 #include "scanplan/io/mesh_io.h"
 
@@ -31,20 +31,6 @@ using ::scanplan::testing::RunCli;
 using ::testing::HasSubstr;
 
 const fs::path kData = fs::path(SCANPLAN_SHARED_DATA_DIR) / "drone" / "brighton_beach";
-
-// nanoflann's adaptor over a vector of points.
-struct CloudAdaptor {
-  const std::vector<Eigen::Vector3d>& points;
-  size_t kdtree_get_point_count() const { return points.size(); }
-  double kdtree_get_pt(size_t i, size_t dim) const { return points[i][dim]; }
-  template <class Box>
-  bool kdtree_get_bbox(Box&) const {
-    return false;
-  }
-};
-using KdTree =
-    nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<double, CloudAdaptor>,
-                                        CloudAdaptor, 3>;
 
 TEST(ReconBrightonTest, RealPhotosRegisterAndLieOnTheOdmCloud) {
   if (!fs::exists(kData / "images")) {
@@ -75,9 +61,8 @@ TEST(ReconBrightonTest, RealPhotosRegisterAndLieOnTheOdmCloud) {
   ASSERT_TRUE(model.ok()) << model.status().message();
   const auto cloud = ReadPointCloud(kData / "pointcloud" / "brighton_pointcloud_every4th.ply");
   ASSERT_TRUE(cloud.ok()) << cloud.status().message();
-  CloudAdaptor adaptor{cloud->positions};
-  KdTree tree(3, adaptor, nanoflann::KDTreeSingleIndexAdaptorParams(16));
-  tree.buildIndex();
+  const Vector3dCloud adaptor{.points = &cloud->positions};
+  PointKdTree tree(3, adaptor, nanoflann::KDTreeSingleIndexAdaptorParams(kPointKdTreeLeafSize));
   std::vector<double> distances;
   Eigen::Vector3d sum_offset = Eigen::Vector3d::Zero();
   for (const auto& [id, point] : model->points3d) {

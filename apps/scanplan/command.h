@@ -40,5 +40,6 @@ Command RegisterFly(CLI::App& app);
 Command RegisterSurvey(CLI::App& app);
 Command RegisterScene(CLI::App& app);
 Command RegisterRecon(CLI::App& app);
+Command RegisterViews(CLI::App& app);
 
 }  // namespace scanplan::cli

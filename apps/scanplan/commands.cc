@@ -10,6 +10,7 @@ std::vector<Command> RegisterCommands(CLI::App& app) {
       RegisterSurvey(app),
       RegisterScene(app),
       RegisterRecon(app),
+      RegisterViews(app),
   };
 }
 

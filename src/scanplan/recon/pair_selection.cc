@@ -5,9 +5,9 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
-#include <nanoflann.hpp>
 #include <numbers>
 
+#include "scanplan/geometry/point_kd_tree.h"
 #include "scanplan/io/file_util.h"
 
 namespace scanplan {
@@ -22,22 +22,6 @@ struct PreparedView {
   Eigen::Vector3d bound_center = Eigen::Vector3d::Zero();  // ball around the samples
   double bound_radius = 0.0;
 };
-
-// nanoflann's dataset interface over the camera centres.
-struct CenterCloud {
-  const std::vector<PreparedView>* views;
-
-  size_t kdtree_get_point_count() const { return views->size(); }
-  double kdtree_get_pt(size_t index, size_t dim) const { return (*views)[index].center[dim]; }
-  template <typename Box>
-  bool kdtree_get_bbox(Box& /*box*/) const {
-    return false;
-  }
-};
-
-using CenterTree =
-    nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<double, CenterCloud>,
-                                        CenterCloud, 3, uint32_t>;
 
 Status PrepareView(const PairView& view, int index, PreparedView& out) {
   if (Status status = view.camera.Validate(); !status.ok()) {
@@ -227,8 +211,11 @@ StatusOr<std::vector<std::pair<int, int>>> SelectImagePairs(std::span<const Pair
   // 3. The k nearest camera centres, with every centre tied with the k-th
   //    (within 1e-9 relative), so the choice does not depend on the tree.
   if (options.num_nearest_neighbors > 0) {
-    const CenterCloud cloud{.views = &prepared};
-    CenterTree tree(3, cloud, nanoflann::KDTreeSingleIndexAdaptorParams(10));
+    std::vector<Eigen::Vector3d> centers;
+    centers.reserve(prepared.size());
+    for (const PreparedView& view : prepared) centers.push_back(view.center);
+    const Vector3dCloud cloud{.points = &centers};
+    PointKdTree tree(3, cloud, nanoflann::KDTreeSingleIndexAdaptorParams(kPointKdTreeLeafSize));
     const size_t k =
         std::min<size_t>(static_cast<size_t>(options.num_nearest_neighbors), views.size() - 1);
     std::vector<uint32_t> indices(k + 1);

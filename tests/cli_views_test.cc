@@ -1,0 +1,113 @@
+// `scanplan views` end to end (issue 5): a 10 m box whose faces are finely
+// meshed except the +x face (two 10 m triangles, "too little detail"): the
+// chosen views look at that face from its side, at the GSD distance, and
+// keep the clearance. A box meshed finely everywhere needs no views.
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <nlohmann/json.hpp>
+
+#include "cli_runner.h"
+#include "scanplan/geometry/mesh.h"
+#include "scanplan/io/mesh_io.h"
+
+namespace scanplan {
+namespace {
+
+namespace fs = std::filesystem;
+using ::scanplan::testing::CliResult;
+using ::scanplan::testing::ReadWholeFile;
+using ::scanplan::testing::RunCli;
+using ::testing::HasSubstr;
+
+// The box [0, 10]^3, outward-facing, each face an n x n grid of squares
+// (two triangles each); the +x face gets `coarse_n`.
+TriangleMesh GridBox(int n, int coarse_n) {
+  TriangleMesh mesh;
+  // Face: origin o, edge vectors a and b with a x b pointing outwards.
+  auto face = [&](const Eigen::Vector3d& o, const Eigen::Vector3d& a, const Eigen::Vector3d& b,
+                  int cells) {
+    const int base = static_cast<int>(mesh.positions.size());
+    for (int j = 0; j <= cells; ++j) {
+      for (int i = 0; i <= cells; ++i) {
+        mesh.positions.push_back(o + a * (static_cast<double>(i) / cells) +
+                                 b * (static_cast<double>(j) / cells));
+      }
+    }
+    for (int j = 0; j < cells; ++j) {
+      for (int i = 0; i < cells; ++i) {
+        const int v = base + j * (cells + 1) + i;
+        mesh.triangles.emplace_back(v, v + 1, v + cells + 2);
+        mesh.triangles.emplace_back(v, v + cells + 2, v + cells + 1);
+      }
+    }
+  };
+  const Eigen::Vector3d x(10, 0, 0), y(0, 10, 0), z(0, 0, 10), o(0, 0, 0);
+  face(x, y, z, coarse_n);  // +x: y x z = +x
+  face(o, z, y, n);         // -x
+  face(y, z, x, n);         // +y: z x x = +y
+  face(o, x, z, n);         // -y
+  face(z, x, y, n);         // +z
+  face(o, y, x, n);         // -z
+  return mesh;
+}
+
+class CliViewsTest : public ::scanplan::testing::CliTest {
+ protected:
+  std::string Views(const TriangleMesh& mesh, const std::string& extra = "",
+                    const std::string& gsd = "0.01") {
+    const fs::path path = dir_ / "box.ply";
+    EXPECT_TRUE(WritePly(mesh, path).ok());
+    return "views --mesh " + path.string() +
+           " --camera PINHOLE,640,480,500,500,320,240 --gsd=" + gsd + " --clearance 2 --out " +
+           (dir_ / "views.json").string() + " " + extra;
+  }
+};
+
+TEST_F(CliViewsTest, ViewsLookAtTheCoarseFaceFromItsSide) {
+  const CliResult result = RunCli(Views(GridBox(20, 1)));
+  ASSERT_EQ(result.exit_code, 0) << result.err;
+  EXPECT_THAT(result.out, HasSubstr("views chosen"));
+  const auto json = nlohmann::json::parse(ReadWholeFile(dir_ / "views.json"));
+  EXPECT_EQ(json["format"], "scanplan-views");
+  // Only the +x face (100 m^2) is deficient; 0.5 m triangles elsewhere pass.
+  EXPECT_NEAR(json["surface"]["deficient"]["area_m2"].get<double>(), 100.0, 1e-6);
+  EXPECT_NEAR(json["surface"]["detailed"]["area_m2"].get<double>(), 500.0, 1e-6);
+  // 640 px * 1 cm = 6.4 m footprint: distance 500 * 0.01 = 5 m.
+  EXPECT_NEAR(json["distance_m"].get<double>(), 5.0, 1e-9);
+  ASSERT_GE(json["views"].size(), 2u);
+  for (const auto& view : json["views"]) {
+    const Eigen::Vector3d p(view["position"][0], view["position"][1], view["position"][2]);
+    const Eigen::Vector3d look(view["look_at"][0], view["look_at"][1], view["look_at"][2]);
+    EXPECT_NEAR(look.x(), 10.0, 1e-6) << "looks at the +x face";
+    // Within the 40-degree cone of +x at 5 m: x >= 10 + 5 cos 40.
+    EXPECT_GE(p.x(), 10.0 + 5.0 * std::cos(40.0 * M_PI / 180.0) - 1e-6);
+    EXPECT_NEAR((p - look).norm(), 5.0, 1e-6);
+  }
+  EXPECT_TRUE(fs::exists(dir_ / "views.ply"));
+}
+
+TEST_F(CliViewsTest, FineMeshNeedsNoViews) {
+  const CliResult result = RunCli(Views(GridBox(20, 20)));
+  ASSERT_EQ(result.exit_code, 0) << result.err;
+  EXPECT_THAT(result.out, HasSubstr("no surface needs new photos"));
+  const auto json = nlohmann::json::parse(ReadWholeFile(dir_ / "views.json"));
+  EXPECT_TRUE(json["views"].empty());
+}
+
+TEST_F(CliViewsTest, BadInputIsNamed) {
+  const CliResult gsd = RunCli(Views(GridBox(2, 1), "", "-1"));
+  EXPECT_EQ(gsd.exit_code, 1);
+  EXPECT_THAT(gsd.err, HasSubstr("--gsd"));
+  const CliResult epsilon = RunCli(Views(GridBox(2, 1), "--epsilon 0"));
+  EXPECT_EQ(epsilon.exit_code, 1);
+  EXPECT_THAT(epsilon.err, HasSubstr("DbscanOptions::epsilon_m = 0"));
+  const CliResult no_camera =
+      RunCli("views --mesh x.ply --gsd 0.01 --out " + (dir_ / "v.json").string());
+  EXPECT_EQ(no_camera.exit_code, 1);
+  EXPECT_THAT(no_camera.err, HasSubstr("--camera is needed"));
+}
+
+}  // namespace
+}  // namespace scanplan
