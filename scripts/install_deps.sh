@@ -11,7 +11,7 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   # core libraries (see DESIGN.md "Chosen dependencies")
   libeigen3-dev libembree-dev libtbb-dev libassimp-dev libnanoflann-dev
-  libcgal-dev libgmp-dev libmpfr-dev libboost-graph-dev
+  libcgal-dev libgmp-dev libmpfr-dev libboost-graph-dev libsqlite3-dev
   libcli11-dev nlohmann-json3-dev libspdlog-dev libfmt-dev
   libgeographiclib-dev libproj-dev proj-data libstb-dev libexiv2-dev
   # photogrammetry (CLI, CPU build)
