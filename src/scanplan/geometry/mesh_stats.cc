@@ -1,8 +1,10 @@
 #include "scanplan/geometry/mesh_stats.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdint>
+#include <map>
 #include <numeric>
 
 #include "scanplan/util/check.h"
@@ -50,6 +52,38 @@ std::vector<double> UniqueEdgeLengths(const TriangleMesh& mesh) {
     lengths.push_back((mesh.positions[a] - mesh.positions[b]).norm());
   }
   return lengths;
+}
+
+EdgeBalance ComputeEdgeBalance(const TriangleMesh& mesh) {
+  // Weld on exact positions (+ 0.0 folds -0.0 into 0.0).
+  std::map<std::array<double, 3>, int> weld;
+  std::vector<int> id(mesh.num_vertices());
+  for (size_t v = 0; v < mesh.num_vertices(); ++v) {
+    const Eigen::Vector3d& p = mesh.positions[v];
+    id[v] = weld.emplace(std::array<double, 3>{p.x() + 0.0, p.y() + 0.0, p.z() + 0.0},
+                         static_cast<int>(weld.size()))
+                .first->second;
+  }
+  std::map<std::pair<int, int>, int> directed;
+  for (const Eigen::Vector3i& t : mesh.triangles) {
+    for (int k = 0; k < 3; ++k) ++directed[{id[t[k]], id[t[(k + 1) % 3]]}];
+  }
+  EdgeBalance balance;
+  balance.directed_edges = static_cast<int64_t>(directed.size());
+  for (const auto& [edge, count] : directed) {
+    const auto reverse = directed.find({edge.second, edge.first});
+    const int back = reverse == directed.end() ? 0 : reverse->second;
+    const bool unbalanced = back != count;
+    if (unbalanced) ++balance.unbalanced;
+    if (count > 1) ++balance.repeated;
+    if ((unbalanced || count > 1) && balance.first_from < 0) {
+      balance.first_from = edge.first;
+      balance.first_to = edge.second;
+      balance.first_forward = count;
+      balance.first_back = back;
+    }
+  }
+  return balance;
 }
 
 }  // namespace scanplan

@@ -31,4 +31,23 @@ ValueStatistics ComputeStatistics(std::vector<double> values);
 // triangles counts once), in the mesh's units.
 std::vector<double> UniqueEdgeLengths(const TriangleMesh& mesh);
 
+// How the directed edges of a mesh pair up once vertices at exactly equal
+// positions are welded (so a solid whose faces do not share vertices, as
+// scene builders write them, still counts as closed). Edge a->b is balanced
+// when b->a occurs as often. A union of closed, consistently oriented solids
+// has no unbalanced edge; a single 2-manifold solid also has no repeated
+// one. O(triangles log triangles).
+struct EdgeBalance {
+  int64_t directed_edges = 0;  // distinct welded directed edges
+  int64_t unbalanced = 0;      // a->b occurs more or less often than b->a
+  int64_t repeated = 0;        // a->b occurs more than once (non-manifold)
+  // The first unbalanced or repeated edge (welded vertex ids) and its
+  // counts forward and back, for messages; -1 when there is none.
+  int first_from = -1, first_to = -1, first_forward = 0, first_back = 0;
+
+  bool closed() const { return unbalanced == 0; }
+  bool closed_manifold() const { return unbalanced == 0 && repeated == 0; }
+};
+EdgeBalance ComputeEdgeBalance(const TriangleMesh& mesh);
+
 }  // namespace scanplan

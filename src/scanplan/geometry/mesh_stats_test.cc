@@ -4,6 +4,8 @@
 
 #include <cmath>
 
+#include "scanplan/geometry/primitives.h"
+
 namespace scanplan {
 namespace {
 
@@ -38,4 +40,29 @@ TEST(UniqueEdgeLengthsTest, SquareOfTwoTrianglesHasFiveEdges) {
 }
 
 }  // namespace
+TEST(EdgeBalanceTest, ClosedBoxHasEveryEdgeOnceEachWay) {
+  const EdgeBalance balance = ComputeEdgeBalance(MakeBox({0, 0, 0}, {1, 1, 1}));
+  EXPECT_TRUE(balance.closed_manifold());
+  EXPECT_EQ(balance.directed_edges, 36);  // 12 triangles * 3
+  EXPECT_EQ(balance.first_from, -1);
+}
+
+TEST(EdgeBalanceTest, MissingTriangleLeavesThreeOpenEdges) {
+  TriangleMesh box = MakeBox({0, 0, 0}, {1, 1, 1});
+  box.triangles.pop_back();
+  const EdgeBalance balance = ComputeEdgeBalance(box);
+  EXPECT_FALSE(balance.closed());
+  EXPECT_EQ(balance.unbalanced, 3);  // the hole's three edges, each one way only
+  EXPECT_EQ(balance.first_back, 0);
+}
+
+TEST(EdgeBalanceTest, TwoCoincidentBoxesAreClosedButNotManifold) {
+  TriangleMesh two = MakeBox({0, 0, 0}, {1, 1, 1});
+  two.Append(MakeBox({0, 0, 0}, {1, 1, 1}));  // separate vertices, same positions: welded
+  const EdgeBalance balance = ComputeEdgeBalance(two);
+  EXPECT_TRUE(balance.closed());
+  EXPECT_FALSE(balance.closed_manifold());
+  EXPECT_EQ(balance.repeated, 36);
+}
+
 }  // namespace scanplan

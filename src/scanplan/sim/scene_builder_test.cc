@@ -7,6 +7,7 @@
 #include <cstring>
 #include <map>
 
+#include "scanplan/geometry/mesh_stats.h"
 #include "scanplan/geometry/raycaster.h"
 
 namespace scanplan {
@@ -20,28 +21,14 @@ constexpr double kPi = 3.14159265358979323846;
 // single solid that is "every edge shared by exactly two triangles,
 // consistently oriented".
 ::testing::AssertionResult IsClosed(const TriangleMesh& mesh, bool exactly_two = true) {
-  std::map<std::array<double, 3>, int> weld;
-  std::vector<int> id(mesh.num_vertices());
-  for (size_t v = 0; v < mesh.num_vertices(); ++v) {
-    const Eigen::Vector3d& p = mesh.positions[v];
-    id[v] = weld.emplace(std::array<double, 3>{p.x() + 0.0, p.y() + 0.0, p.z() + 0.0},
-                         static_cast<int>(weld.size()))
-                .first->second;
+  const EdgeBalance balance = ComputeEdgeBalance(mesh);
+  if (exactly_two ? balance.closed_manifold() : balance.closed()) {
+    return ::testing::AssertionSuccess();
   }
-  std::map<std::pair<int, int>, int> directed;
-  for (const Eigen::Vector3i& t : mesh.triangles) {
-    for (int k = 0; k < 3; ++k) ++directed[{id[t[k]], id[t[(k + 1) % 3]]}];
-  }
-  for (const auto& [edge, count] : directed) {
-    const auto reverse = directed.find({edge.second, edge.first});
-    const int back = reverse == directed.end() ? 0 : reverse->second;
-    if (back != count || (exactly_two && count != 1)) {
-      return ::testing::AssertionFailure()
-             << "edge " << edge.first << "-" << edge.second << " runs " << count
-             << " times forward and " << back << " times back";
-    }
-  }
-  return ::testing::AssertionSuccess();
+  return ::testing::AssertionFailure()
+         << "edge " << balance.first_from << "-" << balance.first_to << " runs "
+         << balance.first_forward << " times forward and " << balance.first_back << " times back ("
+         << balance.unbalanced << " unbalanced, " << balance.repeated << " repeated)";
 }
 
 double SignedVolume(const TriangleMesh& mesh) {

@@ -5,6 +5,7 @@
 
 #include <map>
 
+#include "scanplan/geometry/mesh_stats.h"
 #include "scanplan/geometry/raycaster.h"
 
 namespace scanplan {
@@ -15,25 +16,7 @@ using ::testing::HasSubstr;
 
 // Undirected edges (after merging equal positions) run as often forward as
 // back: a union of closed, consistently oriented solids.
-bool IsUnionOfClosedSolids(const TriangleMesh& mesh) {
-  std::map<std::array<double, 3>, int> weld;
-  std::vector<int> id(mesh.num_vertices());
-  for (size_t v = 0; v < mesh.num_vertices(); ++v) {
-    const Eigen::Vector3d& p = mesh.positions[v];
-    id[v] = weld.emplace(std::array<double, 3>{p.x() + 0.0, p.y() + 0.0, p.z() + 0.0},
-                         static_cast<int>(weld.size()))
-                .first->second;
-  }
-  std::map<std::pair<int, int>, int> directed;
-  for (const Eigen::Vector3i& t : mesh.triangles) {
-    for (int k = 0; k < 3; ++k) ++directed[{id[t[k]], id[t[(k + 1) % 3]]}];
-  }
-  for (const auto& [edge, count] : directed) {
-    const auto back = directed.find({edge.second, edge.first});
-    if (back == directed.end() || back->second != count) return false;
-  }
-  return true;
-}
+bool IsUnionOfClosedSolids(const TriangleMesh& mesh) { return ComputeEdgeBalance(mesh).closed(); }
 
 double MaxEdge(const TriangleMesh& mesh) {
   double longest = 0.0;
