@@ -9,7 +9,9 @@
 #include <nlohmann/json.hpp>
 
 #include "cli_runner.h"
+#include "scanplan/analysis/simplify.h"
 #include "scanplan/geometry/mesh.h"
+#include "scanplan/geometry/raycaster.h"
 #include "scanplan/io/mesh_io.h"
 
 namespace scanplan {
@@ -107,6 +109,48 @@ TEST_F(CliViewsTest, BadInputIsNamed) {
       RunCli("views --mesh x.ply --gsd 0.01 --out " + (dir_ / "v.json").string());
   EXPECT_EQ(no_camera.exit_code, 1);
   EXPECT_THAT(no_camera.err, HasSubstr("--camera is needed"));
+}
+
+// The real head scan (about 8.6 x 7.9 x 5.2 units, glTF y up), taken as a
+// monument bust in metres, turned z up and stood on z = 0, then coarsened
+// from 17,684 to at most 1,500 triangles as a sparse preview mesh would be:
+// the large triangles are flagged and the views look at the head from
+// outside it.
+TEST_F(CliViewsTest, CoarsenedHeadScan) {
+  const fs::path glb = fs::path(SCANPLAN_SHARED_DATA_DIR) / "models/headscan/LeePerrySmith.glb";
+  if (!fs::exists(glb)) GTEST_SKIP() << "no head scan at " << glb;
+  StatusOr<TriangleMesh> head = ReadMesh(glb, {.skip_textures = true});
+  ASSERT_TRUE(head.ok()) << head.status().ToString();
+  double min_z = 1e300;
+  for (Eigen::Vector3d& p : head->positions) {
+    p = Eigen::Vector3d(p.x(), -p.z(), p.y());  // y up -> z up
+    min_z = std::min(min_z, p.z());
+  }
+  for (Eigen::Vector3d& p : head->positions) p.z() -= min_z;
+  StatusOr<TriangleMesh> coarse = SimplifyMesh(*head, {.max_triangles = 1500});
+  ASSERT_TRUE(coarse.ok()) << coarse.status().ToString();
+  const fs::path path = dir_ / "head.ply";
+  ASSERT_TRUE(WritePly(*coarse, path).ok());
+  const Eigen::AlignedBox3d box = coarse->BoundingBox();
+  StatusOr<std::unique_ptr<RayCaster>> caster = RayCaster::Build(*coarse);
+  ASSERT_TRUE(caster.ok()) << caster.status().ToString();
+
+  const CliResult result =
+      RunCli("views --mesh " + path.string() +
+             " --camera sim640 --gsd 0.005 --max-edge 0.4 --clearance 1 --min-points 3 --out " +
+             (dir_ / "views.json").string());
+  ASSERT_EQ(result.exit_code, 0) << result.err;
+  const auto json = nlohmann::json::parse(ReadWholeFile(dir_ / "views.json"));
+  EXPECT_GT(json["surface"]["deficient"]["area_m2"].get<double>(), 10.0);
+  ASSERT_GE(json["views"].size(), 4u);
+  const double distance = json["distance_m"].get<double>();
+  for (const auto& view : json["views"]) {
+    const Eigen::Vector3d p(view["position"][0], view["position"][1], view["position"][2]);
+    const Eigen::Vector3d look(view["look_at"][0], view["look_at"][1], view["look_at"][2]);
+    EXPECT_LT(box.exteriorDistance(look), 1e-6) << "looks at the head";
+    EXPECT_GE((*caster)->ClosestPoint(p).distance, 1.0 - 1e-6) << "keeps the 1 m clearance";
+    EXPECT_NEAR((p - look).norm(), distance, 1e-6);
+  }
 }
 
 }  // namespace

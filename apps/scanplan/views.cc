@@ -27,6 +27,7 @@
 #include "scanplan/io/mesh_io.h"
 #include "scanplan/util/timer.h"
 #include "scanplan/viewpoints/camera_cones.h"
+#include "scanplan/viewpoints/view_plan.h"
 #include "scanplan/viewpoints/view_selection.h"
 
 namespace scanplan::cli {
@@ -34,8 +35,6 @@ namespace {
 
 namespace fs = std::filesystem;
 using nlohmann::ordered_json;
-
-inline constexpr int kViewsVersion = 1;
 
 struct ViewsArgs {
   std::string mesh;
@@ -49,6 +48,8 @@ struct ViewsArgs {
   std::string target = "deficient";
   double max_edge_m = DeficiencyOptions{}.max_edge_length_m;
   double practical_angle_deg = CameraConeOptions{}.practical_angle_deg;
+  int sphere_points = CameraConeOptions{}.num_sphere_points;
+  int max_samples = ViewSelectionOptions{}.max_samples_per_target;
   double epsilon_m = DbscanOptions{}.epsilon_m;
   int min_points = DbscanOptions{}.min_points;
   int max_points = DbscanOptions{}.max_points;
@@ -152,6 +153,7 @@ Status Run(const ViewsArgs& args) {
                                      .max_angle_deg = args.max_angle_deg};
   RETURN_IF_ERROR(dbscan_options.Check());
   const CameraConeOptions cone_options{.practical_angle_deg = args.practical_angle_deg,
+                                       .num_sphere_points = args.sphere_points,
                                        .target_gsd_m_per_px = args.gsd_m_per_px,
                                        .clearance_m = args.clearance_m};
   RETURN_IF_ERROR(cone_options.Check());
@@ -159,10 +161,13 @@ Status Run(const ViewsArgs& args) {
                                                              ? ViewSelectionMethod::kThesis
                                                              : ViewSelectionMethod::kCoverage,
                                                .target_gsd_m_per_px = args.gsd_m_per_px,
-                                               .seed = args.seed};
+                                               .seed = args.seed,
+                                               .max_samples_per_target = args.max_samples};
   RETURN_IF_ERROR(selection_options.Check());
 
-  ASSIGN_OR_RETURN(auto surface, ReadMeshOrPointCloud(args.mesh));
+  // Planning never looks at colour: the textures are not decoded.
+  ASSIGN_OR_RETURN(auto surface,
+                   ReadMeshOrPointCloud(args.mesh, MeshReadOptions{.skip_textures = true}));
   times.Mark("read");
 
   // ---- 1. Targets: the deficient surface (or all of it).
@@ -202,6 +207,20 @@ Status Run(const ViewsArgs& args) {
     targets = TargetsFromDeficiency(deficiency);
     totals = deficiency.totals;
   }
+  // Only the surface inside the ROI is planned for: the preview mesh of a
+  // survey reaches well beyond it, and a target outside it could only be
+  // seen from outside.
+  int outside_roi_targets = 0;
+  double outside_roi_area_m2 = 0.0;
+  if (!roi.vertices.empty()) {
+    std::erase_if(targets, [&](const SurfaceTarget& t) {
+      if (Contains(roi, t.position.head<2>())) return false;
+      ++outside_roi_targets;
+      outside_roi_area_m2 += t.area_m2;
+      return true;
+    });
+  }
+  const size_t num_planned_targets = targets.size();
   times.Mark("deficiency");
 
   // ---- 2. Clusters.
@@ -258,16 +277,19 @@ Status Run(const ViewsArgs& args) {
           cone_stats.candidates_per_target.empty() ? 0 : cone_stats.candidates_per_target[i]},
          {"views", selection.views_per_target.empty() ? 0 : selection.views_per_target[i]}});
   }
-  ordered_json views_json = ordered_json::array();
+  ViewPlan plan{.camera = *camera,
+                .gsd_m_per_px = args.gsd_m_per_px,
+                .clearance_m = args.clearance_m,
+                .home = home};
   PointCloud ply;
   for (size_t i = 0; i < selection.chosen.size(); ++i) {
     const CandidateView& v = candidates[selection.chosen[i]];
-    views_json.push_back({{"id", i},
-                          {"position", Vec3(v.position)},
-                          {"look_at", Vec3(v.look_at)},
-                          {"yaw_deg", v.yaw_deg},
-                          {"gimbal_pitch_deg", v.gimbal_pitch_deg},
-                          {"cluster", v.target}});
+    plan.views.push_back({.id = static_cast<int>(i),
+                          .position = v.position,
+                          .look_at = v.look_at,
+                          .yaw_deg = v.yaw_deg,
+                          .gimbal_pitch_deg = v.gimbal_pitch_deg,
+                          .cluster = v.target});
   }
   for (size_t i = 0; i < targets.size(); ++i) {
     ply.positions.push_back(targets[i].position);
@@ -279,22 +301,13 @@ Status Run(const ViewsArgs& args) {
   }
   ordered_json stage_seconds = ordered_json::object();
   for (const auto& [stage, s] : times.seconds) stage_seconds[stage] = s;
-  const ordered_json json = {
-      {"format", "scanplan-views"},
-      {"version", kViewsVersion},
+  plan.report = {
       {"mesh", args.mesh},
       {"target", args.target},
       {"method", args.method},
-      {"gsd_m_per_px", args.gsd_m_per_px},
-      {"clearance_m", args.clearance_m},
       {"distance_m", camera->DistanceForGsd(args.gsd_m_per_px)},
-      {"camera",
-       {{"model", CameraModelName(camera->model)},
-        {"width", camera->width},
-        {"height", camera->height},
-        {"params", camera->params}}},
-      {"home", home ? Vec3(*home) : ordered_json(nullptr)},
       {"surface", classes},
+      {"outside_roi", {{"targets", outside_roi_targets}, {"area_m2", outside_roi_area_m2}}},
       {"clusters", cluster_json},
       {"noise_points", clusters.num_noise},
       {"candidates", candidates.size()},
@@ -305,21 +318,21 @@ Status Run(const ViewsArgs& args) {
         {"pitch", cone_stats.rejected_pitch}}},
       {"covered_area_m2", selection.covered_area_m2},
       {"target_area_m2", selection.total_area_m2},
-      {"views", views_json},
       {"seconds", stage_seconds},
   };
   const fs::path out = args.out;
-  RETURN_IF_ERROR(WriteFileAtomically(out, json.dump(2) + "\n"));
+  RETURN_IF_ERROR(WriteViewPlan(plan, out));
   fs::path ply_path = out;
   ply_path.replace_extension(".ply");
   if (!ply.positions.empty()) RETURN_IF_ERROR(WritePly(ply, ply_path));
 
   const auto& deficient = totals[static_cast<int>(SurfaceClass::kDeficient)];
   const auto& textureless = totals[static_cast<int>(SurfaceClass::kTextureless)];
-  if (deficient.triangles == 0) {
+  if (num_planned_targets == 0) {
     std::printf(
-        "views: no surface needs new photos (%d triangles, %.1f m^2 textureless); no views -> %s\n",
-        textureless.triangles, textureless.area_m2, out.c_str());
+        "views: no surface needs new photos (%d triangles, %.1f m^2 textureless; %.1f m^2 "
+        "deficient outside the ROI); no views -> %s\n",
+        textureless.triangles, textureless.area_m2, outside_roi_area_m2, out.c_str());
     return OkStatus();
   }
   std::string stages;
@@ -327,10 +340,11 @@ Status Run(const ViewsArgs& args) {
   std::printf(
       "%s\n",
       fmt::format(
-          "views: {} deficient triangles ({:.1f} m^2), {} textureless ({:.1f} m^2), "
-          "{} clusters ({} noise points), {} candidates, {} views chosen ({:.0f} % of "
-          "{:.1f} m^2 seen twice) -> {} |{} | total {:.2f}s",
-          deficient.triangles, deficient.area_m2, textureless.triangles, textureless.area_m2,
+          "views: {} deficient triangles ({:.1f} m^2; {:.1f} m^2 outside the ROI), {} textureless "
+          "({:.1f} m^2), {} clusters ({} noise points), {} candidates, {} views chosen ({:.0f} % "
+          "of {:.1f} m^2 seen twice) -> {} |{} | total {:.2f}s",
+          deficient.triangles, deficient.area_m2, outside_roi_area_m2, textureless.triangles,
+          textureless.area_m2,
           clusters.clusters.size(), clusters.num_noise, candidates.size(), selection.chosen.size(),
           selection.total_area_m2 > 0 ? 100.0 * selection.covered_area_m2 / selection.total_area_m2
                                       : 0.0,
@@ -376,6 +390,12 @@ Command RegisterViews(CLI::App& app) {
   sub->add_option("--max-points", args->max_points, "DBSCAN MaxPoints (0 = unlimited)")
       ->capture_default_str();
   sub->add_option("--max-angle", args->max_angle_deg, "DBSCAN MaxAngle, degrees")
+      ->capture_default_str();
+  sub->add_option("--sphere-points", args->sphere_points,
+                  "Fibonacci sphere size the candidate cones are cut from (whole sphere)")
+      ->capture_default_str();
+  sub->add_option("--max-samples", args->max_samples,
+                  "Surface samples per cluster used to score views (0 = all)")
       ->capture_default_str();
   sub->add_option("--seed", args->seed, "Seed of the thesis method's random choice")
       ->capture_default_str();

@@ -1068,6 +1068,11 @@ Status MeshReadOptions::Check() const {
         "MeshReadOptions::texture_path = {} is a folder; expected an image file",
         texture_path.string()));
   }
+  if (skip_textures && !texture_path.empty()) {
+    return InvalidArgumentError(fmt::format(
+        "MeshReadOptions::skip_textures = true with texture_path = {}: choose one",
+        texture_path.string()));
+  }
   return OkStatus();
 }
 
@@ -1085,7 +1090,7 @@ Status PlyWriteOptions::Check() const {
 StatusOr<TriangleMesh> ReadMesh(const fs::path& path, const MeshReadOptions& options) {
   RETURN_IF_ERROR(options.Check());
   ASSIGN_OR_RETURN(LoadedGeometry geometry,
-                   Load(path, TextureLoading{.load = options.texture_path.empty(),
+                   Load(path, TextureLoading{.load = options.texture_path.empty() && !options.skip_textures,
                                              .ignore_missing = options.ignore_missing_textures}));
   RETURN_IF_ERROR(RequireTriangles(path, geometry.mesh));
   RETURN_IF_ERROR(CheckMeshContent(path, geometry.mesh));
@@ -1102,7 +1107,7 @@ StatusOr<std::variant<TriangleMesh, PointCloud>> ReadMeshOrPointCloud(
     const fs::path& path, const MeshReadOptions& options) {
   RETURN_IF_ERROR(options.Check());
   ASSIGN_OR_RETURN(LoadedGeometry geometry,
-                   Load(path, TextureLoading{.load = options.texture_path.empty(),
+                   Load(path, TextureLoading{.load = options.texture_path.empty() && !options.skip_textures,
                                              .ignore_missing = options.ignore_missing_textures}));
   if (geometry.mesh.triangles.empty()) {
     ASSIGN_OR_RETURN(PointCloud cloud, FinishPointCloud(path, std::move(geometry.mesh)));

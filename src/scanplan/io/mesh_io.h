@@ -79,8 +79,13 @@ struct MeshReadOptions {
   // with NOT_FOUND / DATA_LOSS naming the material and the image; true = log a
   // warning and leave that material untextured.
   bool ignore_missing_textures = false;
+  // Geometry only: texture images are neither read nor decoded (materials
+  // keep their base colours, texture -1), which is faster for work that
+  // never looks at colour (view and flight planning). Not with texture_path.
+  bool skip_textures = false;
 
-  // OK, or INVALID_ARGUMENT when texture_path names a folder. (A missing
+  // OK, or INVALID_ARGUMENT when texture_path names a folder or is given
+  // with skip_textures. (A missing
   // texture_path is reported by ReadMesh as NOT_FOUND.)
   Status Check() const;
 };

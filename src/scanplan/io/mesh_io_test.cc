@@ -293,6 +293,22 @@ TEST_F(MeshIoTest, MissingTextureIsNotFoundUnlessIgnored) {
   EXPECT_EQ(lenient->materials.at(lenient->triangle_materials.at(0)).texture, -1);
 }
 
+TEST_F(MeshIoTest, SkipTexturesReadsGeometryWithoutTheImages) {
+  Write("m.mtl", "newmtl a\nKd 0.5 0.25 1\nmap_Kd gone.png\n");
+  const fs::path path =
+      Write("m.obj", "mtllib m.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nvt 1 0\nvt 0 1\n"
+                     "usemtl a\nf 1/1 2/2 3/3\n");
+  // The missing image is not even looked for.
+  StatusOr<TriangleMesh> mesh = ReadMesh(path, {.skip_textures = true});
+  ASSERT_TRUE(mesh.ok()) << mesh.status().ToString();
+  EXPECT_EQ(mesh->num_triangles(), 1u);
+  EXPECT_TRUE(mesh->textures.empty());
+  EXPECT_EQ(mesh->materials.at(mesh->triangle_materials.at(0)).texture, -1);
+  const Status both = MeshReadOptions{.texture_path = "x.png", .skip_textures = true}.Check();
+  EXPECT_EQ(both.code(), StatusCode::kInvalidArgument);
+  EXPECT_THAT(both.message(), HasSubstr("skip_textures"));
+}
+
 // A GLB with one triangle, its texture embedded as PNG, under a node that
 // translates by (10, 0, 0) and scales by `scale_x` in x, 2 in y and z.
 // glTF texcoords (v = 0 at the top) pick the texel centres of the

@@ -7,6 +7,7 @@
 
 #include "scanplan/geometry/drone_pose.h"
 #include "scanplan/io/file_util.h"
+#include "scanplan/io/json_fields.h"
 
 namespace scanplan {
 namespace {
@@ -14,102 +15,6 @@ namespace {
 using nlohmann::ordered_json;
 
 constexpr std::string_view kFormatName = "scanplan-mission";
-
-ordered_json Vec3Json(const Eigen::Vector3d& v) {
-  return ordered_json::array({v.x(), v.y(), v.z()});
-}
-
-// Reads fields of one JSON object, remembering the first error with the JSON
-// path of the field, so a parser reads straight through and reports once.
-class FieldReader {
- public:
-  FieldReader(const ordered_json& object, std::string path, std::string_view source)
-      : object_(object), path_(std::move(path)), source_(source) {
-    if (!object_.is_object()) Fail(path_, "must be an object");
-  }
-
-  bool Has(const char* key) const {
-    return object_.is_object() && object_.contains(key) && !object_.at(key).is_null();
-  }
-
-  double Number(const char* key, std::optional<double> fallback = std::nullopt) {
-    if (!Has(key)) {
-      if (fallback) return *fallback;
-      Fail(Path(key), "is missing");
-      return 0.0;
-    }
-    const ordered_json& value = object_.at(key);
-    if (!value.is_number()) {
-      Fail(Path(key), fmt::format("must be a number, not {}", value.dump()));
-      return 0.0;
-    }
-    const double number = value.get<double>();
-    if (!std::isfinite(number)) Fail(Path(key), "must be finite");
-    return number;
-  }
-
-  bool Bool(const char* key, bool fallback) {
-    if (!Has(key)) return fallback;
-    const ordered_json& value = object_.at(key);
-    if (!value.is_boolean()) {
-      Fail(Path(key), fmt::format("must be true or false, not {}", value.dump()));
-      return fallback;
-    }
-    return value.get<bool>();
-  }
-
-  int Int(const char* key, int fallback) {
-    if (!Has(key)) return fallback;
-    const ordered_json& value = object_.at(key);
-    if (!value.is_number_integer()) {
-      Fail(Path(key), fmt::format("must be an integer, not {}", value.dump()));
-      return fallback;
-    }
-    return value.get<int>();
-  }
-
-  std::string String(const char* key, std::string fallback) {
-    if (!Has(key)) return fallback;
-    const ordered_json& value = object_.at(key);
-    if (!value.is_string()) {
-      Fail(Path(key), fmt::format("must be a string, not {}", value.dump()));
-      return fallback;
-    }
-    return value.get<std::string>();
-  }
-
-  Eigen::Vector3d Vector3(const char* key) {
-    if (!Has(key)) {
-      Fail(Path(key), "is missing");
-      return Eigen::Vector3d::Zero();
-    }
-    const ordered_json& value = object_.at(key);
-    if (!value.is_array() || value.size() != 3 || !value[0].is_number() || !value[1].is_number() ||
-        !value[2].is_number()) {
-      Fail(Path(key), fmt::format("must be [x, y, z], not {}", value.dump()));
-      return Eigen::Vector3d::Zero();
-    }
-    const Eigen::Vector3d v(value[0].get<double>(), value[1].get<double>(), value[2].get<double>());
-    if (!v.allFinite()) Fail(Path(key), "must be finite");
-    return v;
-  }
-
-  const ordered_json& Child(const char* key) const { return object_.at(key); }
-  std::string Path(const char* key) const { return path_.empty() ? key : path_ + "." + key; }
-
-  void Fail(const std::string& path, const std::string& what) {
-    if (status_.ok()) {
-      status_ = InvalidArgumentError(fmt::format("{}: {} {}", source_, path, what));
-    }
-  }
-  const Status& status() const { return status_; }
-
- private:
-  const ordered_json& object_;
-  std::string path_;
-  std::string_view source_;
-  Status status_;
-};
 
 }  // namespace
 
@@ -192,10 +97,7 @@ ordered_json MissionToJson(const Mission& mission) {
   }
   json["home"] = Vec3Json(mission.home_in_enu);
   if (mission.camera) {
-    json["camera"] = ordered_json{{"model", CameraModelName(mission.camera->model)},
-                                  {"width", mission.camera->width},
-                                  {"height", mission.camera->height},
-                                  {"params", mission.camera->params}};
+    json["camera"] = CameraToJson(*mission.camera);
   } else {
     json["camera"] = nullptr;
   }
@@ -249,27 +151,8 @@ StatusOr<Mission> MissionFromJson(const ordered_json& json, std::string_view sou
     RETURN_IF_ERROR(origin.status());
   }
   if (top.Has("camera")) {
-    FieldReader camera(top.Child("camera"), "camera", source);
-    const std::string model_name = camera.String("model", "");
-    const int width = camera.Int("width", 0);
-    const int height = camera.Int("height", 0);
-    RETURN_IF_ERROR(camera.status());
-    const ordered_json& params_json = top.Child("camera").value("params", ordered_json::array());
-    std::vector<double> params;
-    for (const ordered_json& p : params_json) {
-      if (!p.is_number()) {
-        return InvalidArgumentError(fmt::format("{}: camera.params must be numbers", source));
-      }
-      params.push_back(p.get<double>());
-    }
-    const CameraModelId model = CameraModelFromName(model_name);
-    if (model == CameraModelId::kInvalid) {
-      return InvalidArgumentError(fmt::format(
-          "{}: camera.model \"{}\" is not a supported COLMAP model", source, model_name));
-    }
-    StatusOr<Camera> created = Camera::Create(model, width, height, std::move(params));
-    if (!created.ok()) return created.status().WithContext(fmt::format("{}: camera", source));
-    mission.camera = *std::move(created);
+    ASSIGN_OR_RETURN(Camera camera, CameraFromJson(top.Child("camera"), "camera", source));
+    mission.camera = std::move(camera);
   }
   if (!json.contains("flights") || !json.at("flights").is_array()) {
     return InvalidArgumentError(fmt::format("{}: flights must be an array", source));

@@ -69,8 +69,11 @@ struct CameraConeOptions {
   // Resolution of the Fibonacci sphere the candidates are taken from: the
   // number of points the WHOLE sphere would have. The cap within the
   // practical angle gets max(1, round(n (1 - cos angle) / 2)) of them
-  // (117 for the defaults, about 6.4 degrees apart). >= 1, <= 1,000,000.
-  int num_sphere_points = 1000;
+  // (35 for the defaults, about 11.7 degrees apart: close enough for a
+  // pair inside the 10-30 degree triangulation band of view_selection.h,
+  // and a third of the ray tests of 1000 points, with the same coverage on
+  // the castle). >= 1, <= 1,000,000.
+  int num_sphere_points = 300;
   // Ground sample distance wanted on the target, metres per pixel: the
   // candidates lie at camera.DistanceForGsd(target_gsd_m_per_px) from the
   // look-at. > 0, finite.

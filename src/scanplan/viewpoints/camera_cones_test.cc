@@ -31,10 +31,10 @@ ViewTarget FrontTarget() {
   return ViewTarget{.look_at = Eigen::Vector3d(10, 5, 5), .normal = Eigen::Vector3d::UnitX()};
 }
 
-// The cap directions CameraCones uses for the default options (117 of a
-// 1000-point sphere within 40 degrees).
+// The cap directions CameraCones uses for the default options (35 of a
+// 300-point sphere within 40 degrees).
 std::vector<Eigen::Vector3d> DefaultCap(const Eigen::Vector3d& axis) {
-  return FibonacciCap(axis, 40.0 * kDegToRad, 117);
+  return FibonacciCap(axis, 40.0 * kDegToRad, 35);
 }
 
 // A candidate in direction d from its look-at looks along -d: its gimbal
@@ -88,19 +88,19 @@ TEST(CameraConesTest, BoxFaceCandidatesFaceTheTarget) {
       CameraCones(targets, camera, *mesh, Polygon2d{}, CameraConeOptions{}, &stats);
   ASSERT_TRUE(candidates.ok()) << candidates.status().ToString();
 
-  // round(1000 (1 - cos 40 deg) / 2) = round(116.98) = 117 cap points; the
+  // round(300 (1 - cos 40 deg) / 2) = round(35.09) = 35 cap points; the
   // nearest is 5.5426 m * cos 40 = 4.25 m in front of the face, so all keep
   // the 2 m clearance and see the face's centre; those more than 30 degrees
   // below it would have to look up too steeply.
   const int steep = CountTooSteep(DefaultCap(Eigen::Vector3d::UnitX()));
   EXPECT_GT(steep, 0);
-  EXPECT_EQ(stats.candidates_tried, 117);
+  EXPECT_EQ(stats.candidates_tried, 35);
   EXPECT_EQ(stats.rejected_pitch, steep);
-  ASSERT_EQ(static_cast<int>(candidates->size()), 117 - steep);
+  ASSERT_EQ(static_cast<int>(candidates->size()), 35 - steep);
   EXPECT_EQ(stats.rejected_line_of_sight + stats.rejected_clearance + stats.rejected_roi +
                 stats.rejected_height,
             0);
-  EXPECT_THAT(stats.candidates_per_target, ElementsAre(117 - steep));
+  EXPECT_THAT(stats.candidates_per_target, ElementsAre(35 - steep));
   EXPECT_TRUE(stats.targets_without_candidates.empty());
 
   const double distance = camera.DistanceForGsd(0.01);
@@ -150,7 +150,7 @@ TEST(CameraConesTest, WallBlocksPartOfTheCone) {
   EXPECT_GT(blocked, 5);
   EXPECT_EQ(stats.rejected_line_of_sight, blocked);
   EXPECT_EQ(stats.rejected_clearance, 0);
-  EXPECT_EQ(static_cast<int>(candidates->size()), 117 - CountTooSteep(cap) - blocked);
+  EXPECT_EQ(static_cast<int>(candidates->size()), 35 - CountTooSteep(cap) - blocked);
   for (const CandidateView& view : *candidates) {
     const Eigen::Vector3d d = (view.position - view.look_at).normalized();
     EXPECT_LT(d.y() / d.x(), 0.5 / 2.2);
@@ -180,10 +180,10 @@ TEST(CameraConesTest, RoiExcludesFarCandidates) {
     }
   }
   EXPECT_GT(outside, 10);
-  EXPECT_LT(outside, 117);
+  EXPECT_LT(outside, 35);
   EXPECT_EQ(stats.rejected_roi, outside);
   EXPECT_EQ(stats.rejected_pitch, steep_inside);
-  EXPECT_EQ(static_cast<int>(candidates->size()), 117 - outside - steep_inside);
+  EXPECT_EQ(static_cast<int>(candidates->size()), 35 - outside - steep_inside);
   for (const CandidateView& view : *candidates) EXPECT_LT(view.position.x(), 20.0);
 }
 
@@ -196,7 +196,7 @@ TEST(CameraConesTest, LookAtOutsideRoiGivesNoCandidates) {
                   CameraConeOptions{}, &stats);
   ASSERT_TRUE(candidates.ok()) << candidates.status().ToString();
   EXPECT_TRUE(candidates->empty());
-  EXPECT_EQ(stats.rejected_roi, 117);
+  EXPECT_EQ(stats.rejected_roi, 35);
   EXPECT_THAT(stats.targets_without_candidates, ElementsAre(0));
 }
 
@@ -212,11 +212,11 @@ TEST(CameraConesTest, TargetUnderTheBoxIsReportedWithoutCandidates) {
       CameraCones(targets, TestCamera(), *mesh, Polygon2d{}, CameraConeOptions{}, &stats);
   ASSERT_TRUE(candidates.ok()) << candidates.status().ToString();
   const int steep = CountTooSteep(DefaultCap(Eigen::Vector3d::UnitX()));
-  EXPECT_EQ(static_cast<int>(candidates->size()), 117 - steep);
+  EXPECT_EQ(static_cast<int>(candidates->size()), 35 - steep);
   for (const CandidateView& view : *candidates) EXPECT_EQ(view.target, 0);
-  EXPECT_EQ(stats.candidates_tried, 234);
-  EXPECT_EQ(stats.rejected_pitch, steep + 117);
-  EXPECT_THAT(stats.candidates_per_target, ElementsAre(117 - steep, 0));
+  EXPECT_EQ(stats.candidates_tried, 70);
+  EXPECT_EQ(stats.rejected_pitch, steep + 35);
+  EXPECT_THAT(stats.candidates_per_target, ElementsAre(35 - steep, 0));
   EXPECT_THAT(stats.targets_without_candidates, ElementsAre(1));
 }
 

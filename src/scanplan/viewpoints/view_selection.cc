@@ -9,6 +9,7 @@
 #include <queue>
 #include <utility>
 
+#include "scanplan/geometry/point_kd_tree.h"
 #include "scanplan/util/random.h"
 
 namespace scanplan {
@@ -51,7 +52,46 @@ Status CheckCandidates(std::span<const CandidateView> candidates, int num_target
   return OkStatus();
 }
 
-StatusOr<SampleSet> GatherSamples(std::span<const ViewTarget> targets) {
+// Indices of the samples of one target used for scoring, with the area
+// each stands for: all of them when there are at most `cap` (or cap is 0);
+// otherwise systematic area-weighted sampling: the cap points (k + 1/2) A /
+// cap of the cumulative area A pick the sample whose area interval holds
+// them, each pick standing for A / cap (a sample picked twice adds up). By
+// index when the total area is 0. Deterministic: it follows the sample order.
+std::vector<std::pair<int, double>> CappedSamples(std::span<const double> areas, int cap) {
+  const int n = static_cast<int>(areas.size());
+  std::vector<std::pair<int, double>> taken;
+  if (cap == 0 || n <= cap) {
+    taken.reserve(n);
+    for (int s = 0; s < n; ++s) taken.emplace_back(s, areas[s]);
+    return taken;
+  }
+  double total = 0.0;
+  for (const double area : areas) total += area;
+  taken.reserve(cap);
+  if (!(total > 0.0)) {
+    for (int k = 0; k < cap; ++k) {
+      const int s = static_cast<int>((static_cast<int64_t>(2 * k + 1) * n) / (2 * cap));
+      taken.emplace_back(s, 0.0);
+    }
+    return taken;
+  }
+  const double share = total / cap;
+  double cumulative = 0.0;  // area of the samples before s
+  int s = 0;
+  for (int k = 0; k < cap; ++k) {
+    const double point = (k + 0.5) * share;
+    while (s + 1 < n && cumulative + areas[s] <= point) cumulative += areas[s++];
+    if (!taken.empty() && taken.back().first == s) {
+      taken.back().second += share;
+    } else {
+      taken.emplace_back(s, share);
+    }
+  }
+  return taken;
+}
+
+StatusOr<SampleSet> GatherSamples(std::span<const ViewTarget> targets, int cap) {
   SampleSet set;
   set.begin.reserve(targets.size() + 1);
   for (size_t t = 0; t < targets.size(); ++t) {
@@ -76,8 +116,10 @@ StatusOr<SampleSet> GatherSamples(std::span<const ViewTarget> targets) {
         return InvalidArgumentError(
             fmt::format("target {}, sample {}: area {} must be >= 0 and finite (m^2)", t, s, area));
       }
+    }
+    for (const auto& [s, area] : CappedSamples(target.sample_areas, cap)) {
       set.positions.push_back(target.sample_positions[s]);
-      set.normals.push_back(target.sample_normals[s] / normal_norm);
+      set.normals.push_back(target.sample_normals[s].normalized());
       set.areas.push_back(area);
       set.total_area += area;
     }
@@ -117,13 +159,34 @@ std::vector<std::vector<int>> ComputeVisibility(std::span<const CandidateView> c
   const double lift = mesh.surface_epsilon_m();
   const int num_targets = static_cast<int>(balls.size());
   const int num_candidates = static_cast<int>(candidates.size());
+  // Targets near a candidate: ball centres within max_range + the largest
+  // ball radius, then the exact ball test.
+  std::vector<Eigen::Vector3d> centres(num_targets);
+  double max_radius = 0.0;
+  for (int t = 0; t < num_targets; ++t) {
+    centres[t] = balls[t].centre;
+    max_radius = std::max(max_radius, balls[t].radius);
+  }
+  const Vector3dCloud cloud{.points = &centres};
+  PointKdTree tree(3, cloud, nanoflann::KDTreeSingleIndexAdaptorParams(kPointKdTreeLeafSize));
+  const double search_radius = max_range + max_radius;
+  // nanoflann's radius is squared and exclusive: widen it a little.
+  const double search_radius2 = search_radius * search_radius * (1.0 + 1e-9) + 1e-12;
   std::vector<std::vector<int>> visible(candidates.size());
 #pragma omp parallel for schedule(dynamic, 4)
   for (int c = 0; c < num_candidates; ++c) {
     const CandidateView& view = candidates[c];
     const Eigen::Vector3d& centre = view.position;
     std::vector<int>& seen = visible[c];
-    for (int t = 0; t < num_targets; ++t) {
+    std::vector<std::pair<uint32_t, double>> near;
+    if (num_targets > 0) {
+      tree.radiusSearch(centre.data(), search_radius2, near, nanoflann::SearchParams(32, 0.0f, false));
+    }
+    std::vector<int> near_targets;
+    near_targets.reserve(near.size());
+    for (const auto& item : near) near_targets.push_back(static_cast<int>(item.first));
+    std::sort(near_targets.begin(), near_targets.end());  // samples stay ascending
+    for (const int t : near_targets) {
       const int begin = samples.begin[t];
       const int end = samples.begin[t + 1];
       if (begin == end || (balls[t].centre - centre).norm() - balls[t].radius > max_range) {
@@ -246,8 +309,8 @@ class Chooser {
 // is (gain desc, index asc), which gives exactly the plain greedy's choice
 // with ties to the lowest index.
 void GreedyCoverage(int num_candidates, const std::vector<std::vector<int>>& visible,
-                    const SampleSet& samples, const ViewSelectionOptions& options,
-                    Chooser& chooser) {
+                    const SampleSet& samples, const Camera& camera,
+                    const ViewSelectionOptions& options, Chooser& chooser) {
   struct Entry {
     double gain;
     int candidate;
@@ -256,7 +319,8 @@ void GreedyCoverage(int num_candidates, const std::vector<std::vector<int>>& vis
       return candidate > other.candidate;
     }
   };
-  const double threshold = options.min_gain_fraction * samples.total_area;
+  const double threshold = options.min_gain_footprint_fraction * camera.width * camera.height *
+                           options.target_gsd_m_per_px * options.target_gsd_m_per_px;
   std::priority_queue<Entry> heap;
   for (int c = 0; c < num_candidates; ++c) {
     if (chooser.IsChosen(c)) continue;
@@ -317,9 +381,16 @@ Status ViewSelectionOptions::Check() const {
     return InvalidArgumentError(
         fmt::format("ViewSelectionOptions::saturation = {} must be in [1, 1000]", saturation));
   }
-  if (!(min_gain_fraction >= 0.0 && min_gain_fraction <= 1.0)) {
-    return InvalidArgumentError(fmt::format(
-        "ViewSelectionOptions::min_gain_fraction = {} must be in [0, 1]", min_gain_fraction));
+  if (!(min_gain_footprint_fraction >= 0.0 && min_gain_footprint_fraction <= 1000.0)) {
+    return InvalidArgumentError(
+        fmt::format("ViewSelectionOptions::min_gain_footprint_fraction = {} must be in [0, 1000]",
+                    min_gain_footprint_fraction));
+  }
+  if (max_samples_per_target < 0 || max_samples_per_target > 1'000'000) {
+    return InvalidArgumentError(
+        fmt::format("ViewSelectionOptions::max_samples_per_target = {} must be in [0, 1000000] "
+                    "(0 = all samples)",
+                    max_samples_per_target));
   }
   return OkStatus();
 }
@@ -333,7 +404,7 @@ StatusOr<ViewSelectionResult> SelectViews(std::span<const CandidateView> candida
   const int num_targets = static_cast<int>(targets.size());
   const int num_candidates = static_cast<int>(candidates.size());
   RETURN_IF_ERROR(CheckCandidates(candidates, num_targets));
-  ASSIGN_OR_RETURN(const SampleSet samples, GatherSamples(targets));
+  ASSIGN_OR_RETURN(const SampleSet samples, GatherSamples(targets, options.max_samples_per_target));
   const std::vector<SampleBall> balls = SampleBalls(samples, num_targets);
 
   const std::vector<std::vector<int>> visible =
@@ -394,7 +465,7 @@ StatusOr<ViewSelectionResult> SelectViews(std::span<const CandidateView> candida
       }
     }
     // Step 2.
-    GreedyCoverage(num_candidates, visible, samples, options, chooser);
+    GreedyCoverage(num_candidates, visible, samples, camera, options, chooser);
   }
 
   ViewSelectionResult result;

@@ -20,7 +20,11 @@
 //     `saturation` chosen views see it (the submodular greedy of Plan3D,
 //     Hepp et al. 2018, "Plan3D: Viewpoint and trajectory optimization for
 //     aerial multi-view stereo reconstruction"), until the best gain falls
-//     below min_gain_fraction of the total sample area.
+//     below min_gain_footprint_fraction of a photo's footprint.
+//
+// Samples: the targets' sample_positions, capped per target at
+// max_samples_per_target (area-weighted), which bounds the cost; coverage
+// figures are in m^2 of the targets' total sample area either way.
 //
 // A sample is SEEN by a view when it is in front of the camera and projects
 // inside the image, its normal is within max_incidence_deg of the direction
@@ -73,11 +77,20 @@ struct ViewSelectionOptions {
   // chosen views see it. >= 1, <= 1000.
   int saturation = 2;
   // kCoverage: the greedy pass stops when the best remaining gain is below
-  // this fraction of the total sample area (0 = until no view adds
-  // anything). In [0, 1].
-  double min_gain_fraction = 0.01;
+  // this fraction of one photo's footprint at the target GSD (width x
+  // height x target_gsd_m_per_px^2, m^2): a view is worth flying when it
+  // adds a good part of a photo. (A fraction of the total area would stop
+  // at once on a large scene, where no single photo adds 1 %.) 0 = until no
+  // view adds anything. In [0, 1000].
+  double min_gain_footprint_fraction = 0.05;
   // kThesis: seed of the random choice (scanplan::Random).
   uint64_t seed = 1;
+  // Samples of one target used for scoring: a target with more is scored on
+  // this many, taken by systematic area-weighted sampling along its sample
+  // order (each taken sample stands for 1/max of the target's area), so the
+  // visibility rays per candidate and target are bounded. 0 = all samples.
+  // >= 0, <= 1,000,000.
+  int max_samples_per_target = 32;
 
   // OK, or INVALID_ARGUMENT naming "ViewSelectionOptions::field = value"
   // and the rule it breaks.
@@ -107,9 +120,10 @@ struct ViewSelectionResult {
 
 // Chooses views among `candidates` (CameraCones output: candidates[i].target
 // indexes `targets`) by options.method; see the file comment. Visibility of
-// every sample from every candidate is computed once, in parallel over
-// candidates (OpenMP), and stored sparsely; only targets whose samples can
-// lie within the GSD range of a candidate are tested. Deterministic: the
+// every (capped, see max_samples_per_target) sample from every candidate is
+// computed once, in parallel over candidates (OpenMP), and stored sparsely;
+// only targets whose samples can lie within the GSD range of a candidate
+// are tested (a KD-tree over the targets' sample balls finds them). Deterministic: the
 // same inputs and options give the same result for any thread count (ties
 // go to the lower candidate index).
 // Degenerate input: no candidates give an empty choice; targets without

@@ -101,8 +101,9 @@ TEST(ViewSelectionOptionsTest, CheckNamesTheBrokenRule) {
       {{.gsd_tolerance = 0.5}, "gsd_tolerance = 0.5"},
       {{.gsd_tolerance = nan}, "gsd_tolerance = nan"},
       {{.saturation = 0}, "saturation = 0"},
-      {{.min_gain_fraction = 1.5}, "min_gain_fraction = 1.5"},
-      {{.min_gain_fraction = nan}, "min_gain_fraction = nan"},
+      {{.max_samples_per_target = -1}, "max_samples_per_target = -1"},
+      {{.min_gain_footprint_fraction = 1500}, "min_gain_footprint_fraction = 1500"},
+      {{.min_gain_footprint_fraction = nan}, "min_gain_footprint_fraction = nan"},
   };
   for (const Case& c : cases) {
     const Status status = c.options.Check();
@@ -114,7 +115,7 @@ TEST(ViewSelectionOptionsTest, CheckNamesTheBrokenRule) {
 
 TEST(SelectViewsTest, ThesisPicksTwoRandomViewsPerTarget) {
   const Scene scene = MakeScene({FrontTarget(), SideTarget()});
-  ASSERT_GT(scene.candidates.size(), 200u);
+  ASSERT_GT(scene.candidates.size(), 50u);
   const ViewSelectionOptions options{.method = ViewSelectionMethod::kThesis, .seed = 7};
   const StatusOr<ViewSelectionResult> result =
       SelectViews(scene.candidates, scene.targets, scene.camera, *scene.mesh, options);
@@ -156,7 +157,8 @@ TEST(SelectViewsTest, CoverageSeesTheFaceWithATriangulatingPair) {
   // twice and the coverage pass has nothing left to add.
   EXPECT_DOUBLE_EQ(result->covered_area_m2, 12.0);
   EXPECT_DOUBLE_EQ(result->single_view_area_m2, 12.0);
-  EXPECT_EQ(result->num_visible_pairs, static_cast<int64_t>(scene.candidates.size()) * 48);
+  // The 48 samples are scored on max_samples_per_target = 32 of them.
+  EXPECT_EQ(result->num_visible_pairs, static_cast<int64_t>(scene.candidates.size()) * 32);
   ASSERT_EQ(result->chosen.size(), 2u);
   EXPECT_EQ(result->views_per_target, (std::vector<int>{2}));
   const Eigen::Vector3d& look_at = scene.targets[0].look_at;
@@ -167,17 +169,34 @@ TEST(SelectViewsTest, CoverageSeesTheFaceWithATriangulatingPair) {
   EXPECT_DOUBLE_EQ(result->triangulation_angle_deg[0], angle);
 }
 
+TEST(SelectViewsTest, SamplesPerTargetAreCappedKeepingTheArea) {
+  // FrontTarget has 48 samples of 0.25 m^2 that every candidate sees: all 48
+  // are scored with no cap, 5 with a cap of 5, and the area is 12 m^2 either
+  // way (each of the 5 stands for 12 / 5 m^2).
+  const Scene scene = MakeScene({FrontTarget()});
+  const int64_t num_candidates = static_cast<int64_t>(scene.candidates.size());
+  for (const auto& [cap, scored] : {std::pair{0, 48}, std::pair{5, 5}, std::pair{48, 48}}) {
+    const StatusOr<ViewSelectionResult> result =
+        SelectViews(scene.candidates, scene.targets, scene.camera, *scene.mesh,
+                    ViewSelectionOptions{.max_samples_per_target = cap});
+    ASSERT_TRUE(result.ok()) << result.status().ToString();
+    EXPECT_EQ(result->num_visible_pairs, num_candidates * scored) << "cap " << cap;
+    EXPECT_NEAR(result->total_area_m2, 12.0, 1e-12) << "cap " << cap;
+    EXPECT_NEAR(result->covered_area_m2, 12.0, 1e-12) << "cap " << cap;
+  }
+}
+
 TEST(SelectViewsTest, CoverageAddsViewsUntilSaturated) {
   // A wider sample patch (8 m x 5 m, y in [1, 9], z in [2.5, 7.5]) does not
   // fit in one image; the greedy pass adds views until every sample the
-  // candidates see is seen twice, or the gain is below 1 %.
+  // candidates see is seen twice, or the gain is below 5 % of a photo.
   ViewTarget target{.look_at = Eigen::Vector3d(10, 5, 5), .normal = Eigen::Vector3d::UnitX()};
   AddSamples(target, target.look_at, Eigen::Vector3d::UnitY(), Eigen::Vector3d::UnitZ(),
              Eigen::Vector3d::UnitX(), 16, 10);
   const Scene scene = MakeScene({target});
   const StatusOr<ViewSelectionResult> pair_only =
       SelectViews(scene.candidates, scene.targets, scene.camera, *scene.mesh,
-                  ViewSelectionOptions{.min_gain_fraction = 1.0});
+                  ViewSelectionOptions{.min_gain_footprint_fraction = 1000.0});
   const StatusOr<ViewSelectionResult> result = SelectViews(
       scene.candidates, scene.targets, scene.camera, *scene.mesh, ViewSelectionOptions{});
   ASSERT_TRUE(result.ok() && pair_only.ok());

@@ -1,0 +1,128 @@
+#pragma once
+
+// Reading and writing the project's JSON files (missions, views): a field
+// reader that names the JSON path of the first bad field, and the JSON of
+// the shared types (vectors, cameras).
+
+#include <fmt/format.h>
+
+#include <Eigen/Core>
+#include <cmath>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <utility>
+
+#include "scanplan/geometry/camera.h"
+#include "scanplan/util/status.h"
+
+namespace scanplan {
+
+// Reads fields of one JSON object, remembering the first error with the JSON
+// path of the field, so a parser reads straight through and reports once:
+// status() is "<source>: <path> <what is wrong>" (INVALID_ARGUMENT).
+class FieldReader {
+ public:
+  FieldReader(const nlohmann::ordered_json& object, std::string path, std::string_view source)
+      : object_(object), path_(std::move(path)), source_(source) {
+    if (!object_.is_object()) Fail(path_, "must be an object");
+  }
+
+  bool Has(const char* key) const {
+    return object_.is_object() && object_.contains(key) && !object_.at(key).is_null();
+  }
+
+  double Number(const char* key, std::optional<double> fallback = std::nullopt) {
+    if (!Has(key)) {
+      if (fallback) return *fallback;
+      Fail(Path(key), "is missing");
+      return 0.0;
+    }
+    const nlohmann::ordered_json& value = object_.at(key);
+    if (!value.is_number()) {
+      Fail(Path(key), fmt::format("must be a number, not {}", value.dump()));
+      return 0.0;
+    }
+    const double number = value.get<double>();
+    if (!std::isfinite(number)) Fail(Path(key), "must be finite");
+    return number;
+  }
+
+  bool Bool(const char* key, bool fallback) {
+    if (!Has(key)) return fallback;
+    const nlohmann::ordered_json& value = object_.at(key);
+    if (!value.is_boolean()) {
+      Fail(Path(key), fmt::format("must be true or false, not {}", value.dump()));
+      return fallback;
+    }
+    return value.get<bool>();
+  }
+
+  int Int(const char* key, int fallback) {
+    if (!Has(key)) return fallback;
+    const nlohmann::ordered_json& value = object_.at(key);
+    if (!value.is_number_integer()) {
+      Fail(Path(key), fmt::format("must be an integer, not {}", value.dump()));
+      return fallback;
+    }
+    return value.get<int>();
+  }
+
+  std::string String(const char* key, std::string fallback) {
+    if (!Has(key)) return fallback;
+    const nlohmann::ordered_json& value = object_.at(key);
+    if (!value.is_string()) {
+      Fail(Path(key), fmt::format("must be a string, not {}", value.dump()));
+      return fallback;
+    }
+    return value.get<std::string>();
+  }
+
+  Eigen::Vector3d Vector3(const char* key) {
+    if (!Has(key)) {
+      Fail(Path(key), "is missing");
+      return Eigen::Vector3d::Zero();
+    }
+    const nlohmann::ordered_json& value = object_.at(key);
+    if (!value.is_array() || value.size() != 3 || !value[0].is_number() || !value[1].is_number() ||
+        !value[2].is_number()) {
+      Fail(Path(key), fmt::format("must be [x, y, z], not {}", value.dump()));
+      return Eigen::Vector3d::Zero();
+    }
+    const Eigen::Vector3d v(value[0].get<double>(), value[1].get<double>(), value[2].get<double>());
+    if (!v.allFinite()) Fail(Path(key), "must be finite");
+    return v;
+  }
+
+  const nlohmann::ordered_json& Child(const char* key) const { return object_.at(key); }
+  std::string Path(const char* key) const { return path_.empty() ? key : path_ + "." + key; }
+
+  void Fail(const std::string& path, const std::string& what) {
+    if (status_.ok()) {
+      status_ = InvalidArgumentError(fmt::format("{}: {} {}", source_, path, what));
+    }
+  }
+  const Status& status() const { return status_; }
+
+ private:
+  const nlohmann::ordered_json& object_;
+  std::string path_;
+  std::string_view source_;
+  Status status_;
+};
+
+// [x, y, z].
+inline nlohmann::ordered_json Vec3Json(const Eigen::Vector3d& v) {
+  return nlohmann::ordered_json::array({v.x(), v.y(), v.z()});
+}
+
+// {"model": "PINHOLE", "width": .., "height": .., "params": [..]}.
+nlohmann::ordered_json CameraToJson(const Camera& camera);
+// The camera of CameraToJson's form at JSON path `path` of `source`;
+// INVALID_ARGUMENT naming "<source>: <path>.<field>" for a missing or bad
+// field, an unknown model or parameters the model rejects.
+StatusOr<Camera> CameraFromJson(const nlohmann::ordered_json& json, const std::string& path,
+                                std::string_view source);
+
+}  // namespace scanplan
