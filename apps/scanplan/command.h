@@ -41,5 +41,7 @@ Command RegisterSurvey(CLI::App& app);
 Command RegisterScene(CLI::App& app);
 Command RegisterRecon(CLI::App& app);
 Command RegisterViews(CLI::App& app);
+Command RegisterBench(CLI::App& app);
+Command RegisterPlan(CLI::App& app);
 
 }  // namespace scanplan::cli

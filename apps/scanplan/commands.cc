@@ -11,6 +11,8 @@ std::vector<Command> RegisterCommands(CLI::App& app) {
       RegisterScene(app),
       RegisterRecon(app),
       RegisterViews(app),
+      RegisterPlan(app),
+      RegisterBench(app),
   };
 }
 

@@ -344,8 +344,8 @@ Status Run(const ViewsArgs& args) {
           "({:.1f} m^2), {} clusters ({} noise points), {} candidates, {} views chosen ({:.0f} % "
           "of {:.1f} m^2 seen twice) -> {} |{} | total {:.2f}s",
           deficient.triangles, deficient.area_m2, outside_roi_area_m2, textureless.triangles,
-          textureless.area_m2,
-          clusters.clusters.size(), clusters.num_noise, candidates.size(), selection.chosen.size(),
+          textureless.area_m2, clusters.clusters.size(), clusters.num_noise, candidates.size(),
+          selection.chosen.size(),
           selection.total_area_m2 > 0 ? 100.0 * selection.covered_area_m2 / selection.total_area_m2
                                       : 0.0,
           selection.total_area_m2, out.string(), stages, times.Total())

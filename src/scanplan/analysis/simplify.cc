@@ -10,8 +10,8 @@
 #include <fmt/format.h>
 
 #include <array>
-#include <utility>
 #include <map>
+#include <utility>
 #include <vector>
 
 namespace scanplan {
@@ -77,8 +77,8 @@ StatusOr<TriangleMesh> SimplifyMesh(const TriangleMesh& mesh, const SimplifyOpti
   if (static_cast<int>(surface.number_of_faces()) > options.max_triangles) {
     // Count_stop_predicate counts edges; a closed triangle mesh has 3/2 edges
     // per face, an open one a little more: stop at 3/2 x max_triangles edges.
-    const sms::Count_stop_predicate<SurfaceMesh> stop(
-        static_cast<size_t>(options.max_triangles) * 3 / 2);
+    const sms::Count_stop_predicate<SurfaceMesh> stop(static_cast<size_t>(options.max_triangles) *
+                                                      3 / 2);
     sms::edge_collapse(surface, stop);
     surface.collect_garbage();
   }
@@ -93,7 +93,8 @@ StatusOr<TriangleMesh> SimplifyMesh(const TriangleMesh& mesh, const SimplifyOpti
   for (const SurfaceMesh::Face_index f : surface.faces()) {
     Eigen::Vector3i triangle;
     int k = 0;
-    for (const SurfaceMesh::Vertex_index v : CGAL::vertices_around_face(surface.halfedge(f), surface)) {
+    for (const SurfaceMesh::Vertex_index v :
+         CGAL::vertices_around_face(surface.halfedge(f), surface)) {
       triangle[k++] = index[v];
     }
     out.triangles.push_back(triangle);

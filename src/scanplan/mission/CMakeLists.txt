@@ -1,2 +1,5 @@
+# Survey patterns need only io; flight planning from views (view_mission)
+# uses the flight, tour and viewpoints modules.
 scanplan_module(mission
-  DEPS io geometry util)
+  DEPS tour flight viewpoints io geometry util
+  LIBS OpenMP::OpenMP_CXX)

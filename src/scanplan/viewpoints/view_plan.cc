@@ -14,8 +14,8 @@ using nlohmann::ordered_json;
 
 constexpr std::string_view kFormatName = "scanplan-views";
 // The keys ViewPlan owns; the rest of the file is the report.
-constexpr std::string_view kOwnKeys[] = {"format",      "version", "gsd_m_per_px", "clearance_m",
-                                         "camera",      "home",    "views"};
+constexpr std::string_view kOwnKeys[] = {"format", "version", "gsd_m_per_px", "clearance_m",
+                                         "camera", "home",    "views"};
 
 bool IsOwnKey(std::string_view key) {
   for (const std::string_view own : kOwnKeys) {
@@ -63,9 +63,9 @@ StatusOr<ViewPlan> ViewPlanFromJson(const ordered_json& json, std::string_view s
         format, kFormatName));
   }
   if (version != kViewPlanVersion) {
-    return InvalidArgumentError(fmt::format(
-        "{}: version {} is not supported (this scanplan reads version {})", source, version,
-        kViewPlanVersion));
+    return InvalidArgumentError(
+        fmt::format("{}: version {} is not supported (this scanplan reads version {})", source,
+                    version, kViewPlanVersion));
   }
   ViewPlan plan;
   plan.gsd_m_per_px = top.Number("gsd_m_per_px");
@@ -97,9 +97,8 @@ StatusOr<ViewPlan> ViewPlanFromJson(const ordered_json& json, std::string_view s
                      .cluster = reader.Int("cluster", -1)};
     RETURN_IF_ERROR(reader.status());
     if (view.id != static_cast<int>(i)) {
-      return InvalidArgumentError(
-          fmt::format("{}: {}.id = {} must be {} (ids are 0, 1, 2, ... in order)", source, path,
-                      view.id, i));
+      return InvalidArgumentError(fmt::format(
+          "{}: {}.id = {} must be {} (ids are 0, 1, 2, ... in order)", source, path, view.id, i));
     }
     if (!(view.yaw_deg >= 0.0 && view.yaw_deg < 360.0)) {
       return InvalidArgumentError(

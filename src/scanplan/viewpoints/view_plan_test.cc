@@ -12,9 +12,9 @@ namespace scanplan {
 namespace {
 
 namespace fs = std::filesystem;
+using nlohmann::ordered_json;
 using ::scanplan::viewpoints_test::TestCamera;
 using ::testing::HasSubstr;
-using nlohmann::ordered_json;
 
 ViewPlan SamplePlan() {
   ViewPlan plan{.camera = TestCamera(),

@@ -180,7 +180,8 @@ std::vector<std::vector<int>> ComputeVisibility(std::span<const CandidateView> c
     std::vector<int>& seen = visible[c];
     std::vector<std::pair<uint32_t, double>> near;
     if (num_targets > 0) {
-      tree.radiusSearch(centre.data(), search_radius2, near, nanoflann::SearchParams(32, 0.0f, false));
+      tree.radiusSearch(centre.data(), search_radius2, near,
+                        nanoflann::SearchParams(32, 0.0f, false));
     }
     std::vector<int> near_targets;
     near_targets.reserve(near.size());

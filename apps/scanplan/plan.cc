@@ -1,0 +1,209 @@
+// scanplan plan --mesh MESH --views views.json --home x,y,z --roi ... --out mission.json:
+// the flight through the chosen views (thesis 2.4): flight zone, safe legs,
+// metric closure, tour, battery split, waypoints.
+
+#include <fmt/format.h>
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+#include <optional>
+#include <string>
+
+#include "cli_parse.h"
+#include "command.h"
+#include "scanplan/geometry/raycaster.h"
+#include "scanplan/io/mesh_io.h"
+#include "scanplan/io/mission.h"
+#include "scanplan/mission/view_mission.h"
+#include "scanplan/recon/free_space.h"
+#include "scanplan/viewpoints/view_plan.h"
+
+namespace scanplan::cli {
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::ordered_json;
+
+struct PlanArgs {
+  std::string mesh;
+  std::string views;
+  std::string home;
+  std::string roi;
+  std::string free_space;
+  std::string method = "default";
+  std::optional<double> clearance_m;  // default: the views file's
+  double resolution_m = FlightZoneOptions{}.resolution_m;
+  std::optional<double> min_height_m;
+  double max_height_m = 120.0;
+  double max_flight_time_s = ViewMissionOptions{}.max_flight_time_s;
+  double speed_mps = FlightTimeModelOptions{}.cruise_speed_mps;
+  int neighbours = MetricGraphOptions{}.neighbours;
+  double tour_time_limit_s = TourOptions{}.time_limit_s;
+  int64_t tour_rounds = TourOptions{}.max_rounds;
+  uint64_t seed = 1;
+  std::string out;
+};
+
+std::string IdList(const std::vector<int>& ids) {
+  std::string text;
+  for (size_t i = 0; i < ids.size() && i < 10; ++i)
+    text += (i ? ", " : "") + std::to_string(ids[i]);
+  if (ids.size() > 10) text += ", ...";
+  return text;
+}
+
+Status Run(const PlanArgs& args) {
+  ASSIGN_OR_RETURN(const ViewPlan plan, ReadViewPlan(args.views));
+  Eigen::Vector3d home;
+  if (!args.home.empty()) {
+    ASSIGN_OR_RETURN(home, ParseVector3(args.home, "--home"));
+  } else if (plan.home) {
+    home = *plan.home;
+  } else {
+    return InvalidArgumentError(fmt::format(
+        "--home is needed: {} has no home (pass --home x,y,z, the take-off point)", args.views));
+  }
+  ASSIGN_OR_RETURN(const Polygon2d roi, ParseRoi(args.roi, "--roi"));
+  const double clearance = args.clearance_m.value_or(plan.clearance_m);
+  if (!(clearance > 0.0) || !std::isfinite(clearance)) {
+    return InvalidArgumentError(
+        args.clearance_m
+            ? fmt::format("--clearance = {} must be > 0 metres", clearance)
+            : fmt::format("{}: clearance_m = {} must be > 0 to plan a flight; pass --clearance",
+                          args.views, clearance));
+  }
+  ASSIGN_OR_RETURN(const TriangleMesh mesh,
+                   ReadMesh(args.mesh, MeshReadOptions{.skip_textures = true}));
+  ASSIGN_OR_RETURN(const std::unique_ptr<RayCaster> caster, RayCaster::Build(mesh));
+  const Eigen::AlignedBox3d box = mesh.BoundingBox();
+
+  ViewMissionOptions options;
+  options.method = args.method == "thesis" ? FlightPlanMethod::kThesis : FlightPlanMethod::kDefault;
+  options.zone.clearance_m = clearance;
+  options.zone.resolution_m = args.resolution_m;
+  options.region = FlightRegion{.roi = roi,
+                                .z_min_m = args.min_height_m.value_or(box.min().z()),
+                                .z_max_m = args.max_height_m};
+  options.graph.neighbours = args.neighbours;
+  options.tour.time_limit_s = args.tour_time_limit_s;
+  options.tour.max_rounds = args.tour_rounds;
+  options.tour.seed = args.seed;
+  options.flight_time.cruise_speed_mps = args.speed_mps;
+  options.max_flight_time_s = args.max_flight_time_s;
+  RETURN_IF_ERROR(options.Check());
+
+  std::optional<FreeSpace> free_space;
+  KnownFreePredicate known_free;
+  if (!args.free_space.empty()) {
+    ASSIGN_OR_RETURN(FreeSpace read, ReadFreeSpace(args.free_space));
+    free_space = std::move(read);
+    known_free = [&free_space](const Eigen::Vector3d& p) { return free_space->IsKnownFree(p); };
+  }
+
+  ASSIGN_OR_RETURN(ViewMissionResult result,
+                   PlanViewMission(*caster, plan, home, options, known_free));
+  Mission& mission = result.mission;
+  ordered_json seconds = ordered_json::object();
+  std::string stages;
+  double total_s = 0.0;
+  for (const auto& [stage, s] : result.seconds) {
+    seconds[stage] = s;
+    stages += fmt::format(" {} {:.2f}s", stage, s);
+    total_s += s;
+  }
+  mission.metadata = {
+      {"generator", "scanplan plan"},
+      {"views_file", args.views},
+      {"mesh", args.mesh},
+      {"method", args.method},
+      {"clearance_m", clearance},
+      {"resolution_m", args.resolution_m},
+      {"max_flight_time_s", args.max_flight_time_s},
+      {"summary",
+       {{"views", result.num_views},
+        {"flown", result.num_flown},
+        {"outside_zone", result.outside_zone},
+        {"disconnected", result.disconnected},
+        {"beyond_battery", result.beyond_battery},
+        {"flights", mission.flights.size()},
+        {"length_m", result.length_m},
+        {"time_s", result.time_s},
+        {"tour_length_m", result.tour_length_m},
+        {"mean_leg_ratio", result.mean_leg_ratio},
+        {"min_clearance_m", result.min_clearance_m},
+        {"reachable_cells", result.reachable_cells},
+        {"legs_planned", result.legs_planned}}},
+      {"seconds", seconds},
+  };
+  RETURN_IF_ERROR(WriteMission(mission, args.out));
+  std::printf("%s\n",
+              fmt::format("plan: {} views, {} flown ({} outside the zone, {} cut off, {} beyond "
+                          "the battery), {} flights, {:.0f} m, {:.0f} s, min clearance {:.2f} m "
+                          "(r = {} m) -> {} |{} | total {:.2f}s",
+                          result.num_views, result.num_flown, result.outside_zone.size(),
+                          result.disconnected.size(), result.beyond_battery.size(),
+                          mission.flights.size(), result.length_m, result.time_s,
+                          result.min_clearance_m, clearance, args.out, stages, total_s)
+                  .c_str());
+  if (!result.outside_zone.empty()) {
+    std::fprintf(stderr, "plan: views outside the flight zone, not flown: %s\n",
+                 IdList(result.outside_zone).c_str());
+  }
+  if (!result.disconnected.empty()) {
+    std::fprintf(stderr, "plan: views no safe leg reaches, not flown: %s\n",
+                 IdList(result.disconnected).c_str());
+  }
+  if (!result.beyond_battery.empty()) {
+    std::fprintf(stderr, "plan: views beyond one battery's reach, not flown: %s\n",
+                 IdList(result.beyond_battery).c_str());
+  }
+  return OkStatus();
+}
+
+}  // namespace
+
+Command RegisterPlan(CLI::App& app) {
+  CLI::App* sub = app.add_subcommand(
+      "plan",
+      "Plan the flights through the chosen views: flight zone, safe legs, tour, battery split "
+      "(thesis 2.4)");
+  auto args = std::make_shared<PlanArgs>();
+  sub->add_option("--mesh", args->mesh, "The model the flight must keep clear of (ENU metres)")
+      ->required();
+  sub->add_option("--views", args->views, "views.json from scanplan views")->required();
+  sub->add_option("--home", args->home, "Take-off point x,y,z (default: the views file's)");
+  sub->add_option("--roi", args->roi, "Where the drone may fly: x1,y1;x2,y2;... | rect:... | @file")
+      ->required();
+  sub->add_option("--clearance", args->clearance_m,
+                  "Least distance from the model, m (default: the views file's)");
+  sub->add_option("--resolution", args->resolution_m, "Flight-zone cell size, m")
+      ->capture_default_str();
+  sub->add_option("--min-height", args->min_height_m,
+                  "Lowest flight height (ENU z), m (default: the model's lowest point)");
+  sub->add_option("--max-height", args->max_height_m, "Highest flight height (ENU z), m")
+      ->capture_default_str();
+  sub->add_option("--free-space", args->free_space,
+                  "free_space.ply from scanplan recon: fly only where the photos saw through");
+  sub->add_option("--method", args->method,
+                  "default (Lazy Theta* legs, local-search tour) or thesis (A* legs, MST tour)")
+      ->check(CLI::IsMember({"default", "thesis"}))
+      ->capture_default_str();
+  sub->add_option("--max-flight-time-s", args->max_flight_time_s,
+                  "Longest flight one battery allows, s")
+      ->capture_default_str();
+  sub->add_option("--speed", args->speed_mps, "Cruise speed, m/s")->capture_default_str();
+  sub->add_option("--neighbours", args->neighbours, "Legs from each view to its k nearest")
+      ->capture_default_str();
+  sub->add_option("--tour-time-limit-s", args->tour_time_limit_s, "Time for the tour search, s")
+      ->capture_default_str();
+  sub->add_option("--tour-rounds", args->tour_rounds,
+                  "Rounds of the tour search (the limit that keeps it deterministic)")
+      ->capture_default_str();
+  sub->add_option("--seed", args->seed, "Seed of the tour search")->capture_default_str();
+  sub->add_option("--out", args->out, "mission.json to write")->required();
+  return {.name = "plan", .app = sub, .run = [args] { return Run(*args); }};
+}
+
+}  // namespace scanplan::cli

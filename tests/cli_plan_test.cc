@@ -1,0 +1,138 @@
+// `scanplan plan` end to end (issue 6): views around a 10 m box, planned
+// from home beside it. Every view is flown once, every segment of the
+// mission keeps the clearance from the box (checked here with the exact
+// segment distance), and bad input is named.
+
+#include <fmt/format.h>
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <set>
+
+#include "cli_runner.h"
+#include "scanplan/geometry/primitives.h"
+#include "scanplan/geometry/raycaster.h"
+#include "scanplan/io/mesh_io.h"
+#include "scanplan/io/mission.h"
+#include "scanplan/viewpoints/test_scene.h"
+#include "scanplan/viewpoints/view_plan.h"
+
+namespace scanplan {
+namespace {
+
+namespace fs = std::filesystem;
+using ::scanplan::testing::CliResult;
+using ::scanplan::testing::RunCli;
+using ::testing::HasSubstr;
+
+class CliPlanTest : public ::scanplan::testing::CliTest {
+ protected:
+  void SetUp() override {
+    CliTest::SetUp();
+    box_ = MakeBox(Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(10, 10, 10));
+    ASSERT_TRUE(WritePly(box_, dir_ / "box.ply").ok());
+    // Eight views 5 m out from the middle of each side face, low and high,
+    // each looking at the face; the -x ones are on the far side from home.
+    ViewPlan plan{
+        .camera = viewpoints_test::TestCamera(), .gsd_m_per_px = 0.01, .clearance_m = 2.0};
+    const Eigen::Vector3d centre(5, 5, 0);
+    const Eigen::Vector3d outward[4] = {Eigen::Vector3d::UnitX(), Eigen::Vector3d::UnitY(),
+                                        -Eigen::Vector3d::UnitX(), -Eigen::Vector3d::UnitY()};
+    const double yaw[4] = {270.0, 180.0, 90.0, 0.0};
+    for (int side = 0; side < 4; ++side) {
+      for (const double z : {3.0, 8.0}) {
+        const Eigen::Vector3d look = centre + 5.0 * outward[side] + Eigen::Vector3d(0, 0, z);
+        plan.views.push_back({.id = static_cast<int>(plan.views.size()),
+                              .position = look + 5.0 * outward[side],
+                              .look_at = look,
+                              .yaw_deg = yaw[side],
+                              .gimbal_pitch_deg = 0.0,
+                              .cluster = side});
+      }
+    }
+    ASSERT_TRUE(WriteViewPlan(plan, dir_ / "views.json").ok());
+  }
+
+  std::string Plan(const std::string& extra) const {
+    return "plan --mesh " + (dir_ / "box.ply").string() + " --views " +
+           (dir_ / "views.json").string() + " --roi rect:-20,-20,30,30 --max-height 25 --out " +
+           (dir_ / "mission.json").string() + " " + extra;
+  }
+
+  TriangleMesh box_;
+};
+
+TEST_F(CliPlanTest, EveryViewFlownOnceAndEverySegmentKeepsClearance) {
+  for (const std::string method : {"default", "thesis"}) {
+    const CliResult result = RunCli(Plan("--home 20,5,1 --tour-rounds 200 --method " + method));
+    ASSERT_EQ(result.exit_code, 0) << result.err;
+    EXPECT_THAT(result.out, HasSubstr("8 views, 8 flown"));
+    StatusOr<Mission> mission = ReadMission(dir_ / "mission.json");
+    ASSERT_TRUE(mission.ok()) << mission.status().ToString();
+    std::multiset<int> flown;
+    StatusOr<std::unique_ptr<RayCaster>> caster = RayCaster::Build(box_);
+    ASSERT_TRUE(caster.ok());
+    double min_distance = 1e300;
+    for (const Flight& flight : mission->flights) {
+      Eigen::Vector3d previous = mission->home_in_enu;
+      for (const Waypoint& waypoint : flight.waypoints) {
+        if (waypoint.capture) flown.insert(waypoint.view_id);
+        min_distance =
+            std::min(min_distance,
+                     (*caster)->ClosestPointToSegment(previous, waypoint.position_in_enu).distance);
+        previous = waypoint.position_in_enu;
+      }
+      min_distance = std::min(
+          min_distance, (*caster)->ClosestPointToSegment(previous, mission->home_in_enu).distance);
+    }
+    EXPECT_EQ(flown, (std::multiset<int>{0, 1, 2, 3, 4, 5, 6, 7})) << method;
+    EXPECT_GE(min_distance, 2.0 - 1e-9) << method;
+    // Home to the far side and back is at least around the box: more than
+    // the 2 x 20 m straight line through it.
+    EXPECT_GT(mission->PathLengthM(), 40.0) << method;
+  }
+}
+
+TEST_F(CliPlanTest, ShortBatterySplitsIntoSeveralFlights) {
+  const CliResult one = RunCli(Plan("--home 20,5,1 --tour-rounds 200"));
+  ASSERT_EQ(one.exit_code, 0) << one.err;
+  EXPECT_THAT(one.out, HasSubstr(" 1 flights"));
+  StatusOr<Mission> single = ReadMission(dir_ / "mission.json");
+  ASSERT_TRUE(single.ok());
+  const double one_flight_s = single->metadata["summary"]["time_s"].get<double>();
+  // A battery for 60 % of that flight needs at least two flights, each
+  // within it, and still flies every view.
+  const double limit = 0.6 * one_flight_s;
+  const CliResult several =
+      RunCli(Plan(fmt::format("--home 20,5,1 --tour-rounds 200 --max-flight-time-s {}", limit)));
+  ASSERT_EQ(several.exit_code, 0) << several.err;
+  EXPECT_THAT(several.out, HasSubstr("8 views, 8 flown"));
+  StatusOr<Mission> mission = ReadMission(dir_ / "mission.json");
+  ASSERT_TRUE(mission.ok());
+  EXPECT_GE(mission->flights.size(), 2u);
+  EXPECT_EQ(mission->NumCaptures(), 8u);
+}
+
+TEST_F(CliPlanTest, BadInputIsNamed) {
+  const CliResult inside = RunCli(Plan("--home 5,5,5"));
+  EXPECT_EQ(inside.exit_code, 1);
+  EXPECT_THAT(inside.err, HasSubstr("home"));
+  const CliResult outside = RunCli(Plan("--home 50,5,1"));
+  EXPECT_EQ(outside.exit_code, 1);
+  EXPECT_THAT(outside.err, HasSubstr("home"));
+  const CliResult clearance = RunCli(Plan("--home 20,5,1 --clearance -1"));
+  EXPECT_EQ(clearance.exit_code, 1);
+  EXPECT_THAT(clearance.err, HasSubstr("--clearance"));
+  const CliResult battery = RunCli(Plan("--home 20,5,1 --max-flight-time-s 10"));
+  EXPECT_EQ(battery.exit_code, 1);
+  EXPECT_THAT(battery.err, HasSubstr("too short for any view"));
+  const CliResult no_views = RunCli(
+      "plan --mesh " + (dir_ / "box.ply").string() + " --views " + (dir_ / "none.json").string() +
+      " --roi rect:0,0,1,1 --home 0,0,0 --out " + (dir_ / "m.json").string());
+  EXPECT_EQ(no_views.exit_code, 1);
+  EXPECT_THAT(no_views.err, HasSubstr("none.json"));
+  EXPECT_FALSE(fs::exists(dir_ / "m.json"));
+}
+
+}  // namespace
+}  // namespace scanplan
