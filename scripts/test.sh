@@ -12,6 +12,7 @@ if [ "${1:-}" = "--sanitize" ]; then
   ./scripts/build.sh --sanitize
   export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1
   export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
+  export LSAN_OPTIONS="suppressions=$PWD/scripts/lsan_suppressions.txt:print_suppressions=0"
 else
   ./scripts/build.sh
 fi
