@@ -113,6 +113,13 @@ TEST_F(CliPlanTest, ShortBatterySplitsIntoSeveralFlights) {
   EXPECT_EQ(mission->NumCaptures(), 8u);
 }
 
+TEST_F(CliPlanTest, SameInputsGiveTheSameMissionByteForByte) {
+  ASSERT_EQ(RunCli(Plan("--home 20,5,1 --tour-rounds 2000")).exit_code, 0);
+  const std::string first = ::scanplan::testing::ReadWholeFile(dir_ / "mission.json");
+  ASSERT_EQ(RunCli(Plan("--home 20,5,1 --tour-rounds 2000")).exit_code, 0);
+  EXPECT_EQ(::scanplan::testing::ReadWholeFile(dir_ / "mission.json"), first);
+}
+
 TEST_F(CliPlanTest, BadInputIsNamed) {
   const CliResult inside = RunCli(Plan("--home 5,5,5"));
   EXPECT_EQ(inside.exit_code, 1);

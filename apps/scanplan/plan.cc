@@ -40,7 +40,9 @@ struct PlanArgs {
   double max_flight_time_s = ViewMissionOptions{}.max_flight_time_s;
   double speed_mps = FlightTimeModelOptions{}.cruise_speed_mps;
   int neighbours = MetricGraphOptions{}.neighbours;
-  double tour_time_limit_s = TourOptions{}.time_limit_s;
+  // A cap only: the round limit ends the search first, so the mission is
+  // the same on any machine.
+  double tour_time_limit_s = 10.0;
   int64_t tour_rounds = TourOptions{}.max_rounds;
   uint64_t seed = 1;
   std::string out;
@@ -105,11 +107,11 @@ Status Run(const PlanArgs& args) {
   ASSIGN_OR_RETURN(ViewMissionResult result,
                    PlanViewMission(*caster, plan, home, options, known_free));
   Mission& mission = result.mission;
-  ordered_json seconds = ordered_json::object();
+  // Timings go to the summary line only: the mission file must be the same,
+  // byte for byte, for the same inputs.
   std::string stages;
   double total_s = 0.0;
   for (const auto& [stage, s] : result.seconds) {
-    seconds[stage] = s;
     stages += fmt::format(" {} {:.2f}s", stage, s);
     total_s += s;
   }
@@ -135,7 +137,6 @@ Status Run(const PlanArgs& args) {
         {"min_clearance_m", result.min_clearance_m},
         {"reachable_cells", result.reachable_cells},
         {"legs_planned", result.legs_planned}}},
-      {"seconds", seconds},
   };
   RETURN_IF_ERROR(WriteMission(mission, args.out));
   std::printf("%s\n",
