@@ -130,6 +130,20 @@ TEST_F(CliPlanTest, BadInputIsNamed) {
   const CliResult clearance = RunCli(Plan("--home 20,5,1 --clearance -1"));
   EXPECT_EQ(clearance.exit_code, 1);
   EXPECT_THAT(clearance.err, HasSubstr("--clearance"));
+  // An ROI that holds only some of the views, then none of them.
+  const CliResult unreachable =
+      RunCli("plan --mesh " + (dir_ / "box.ply").string() + " --views " +
+             (dir_ / "views.json").string() + " --roi rect:-20,-20,12,30 --home -10,5,1 --out " +
+             (dir_ / "m2.json").string());
+  EXPECT_EQ(unreachable.exit_code, 0) << unreachable.err;
+  EXPECT_THAT(unreachable.out, HasSubstr("8 views, 6 flown (2 outside the zone"));
+  const CliResult none = RunCli("plan --mesh " + (dir_ / "box.ply").string() + " --views " +
+                                (dir_ / "views.json").string() +
+                                " --roi rect:-20,-20,-6,30 --home -10,5,1 --out " +
+                                (dir_ / "m3.json").string());
+  EXPECT_EQ(none.exit_code, 1);
+  EXPECT_THAT(none.err, HasSubstr("no view can be reached"));
+  EXPECT_FALSE(fs::exists(dir_ / "m3.json"));
   const CliResult battery = RunCli(Plan("--home 20,5,1 --max-flight-time-s 10"));
   EXPECT_EQ(battery.exit_code, 1);
   EXPECT_THAT(battery.err, HasSubstr("too short for any view"));
