@@ -19,16 +19,11 @@
 #include "cli_parse.h"
 #include "command.h"
 #include "scanplan/analysis/deficiency.h"
-#include "scanplan/analysis/targets.h"
-#include "scanplan/clustering/dbscan.h"
-#include "scanplan/geometry/raycaster.h"
 #include "scanplan/io/colmap_model.h"
 #include "scanplan/io/file_util.h"
 #include "scanplan/io/mesh_io.h"
 #include "scanplan/util/timer.h"
-#include "scanplan/viewpoints/camera_cones.h"
-#include "scanplan/viewpoints/view_plan.h"
-#include "scanplan/viewpoints/view_selection.h"
+#include "scanplan/viewpoints/plan_views.h"
 
 namespace scanplan::cli {
 namespace {
@@ -58,57 +53,8 @@ struct ViewsArgs {
   std::string out;
 };
 
-ordered_json Vec3(const Eigen::Vector3d& v) { return ordered_json::array({v.x(), v.y(), v.z()}); }
-
-// A distinct, stable colour per cluster (golden-ratio hue steps).
-Eigen::Vector3f ClusterColor(int cluster) {
-  if (cluster < 0) return Eigen::Vector3f(0.4f, 0.4f, 0.4f);
-  const float h = static_cast<float>(std::fmod(cluster * 0.618033988749895, 1.0)) * 6.0f;
-  const float x = 1.0f - std::abs(std::fmod(h, 2.0f) - 1.0f);
-  const int sector = static_cast<int>(h);
-  const Eigen::Vector3f rgb[6] = {{1, x, 0}, {x, 1, 0}, {0, 1, x}, {0, x, 1}, {x, 0, 1}, {1, 0, x}};
-  return rgb[std::min(sector, 5)] * 0.9f;
-}
-
-// One small triangle per point target, in its tangent plane, of twice the
-// point's area (neighbouring splats overlap, so rays cannot slip between
-// them): a stand-in surface for the ray tests when the input is a point
-// cloud (surface splatting; no meshing needed).
-TriangleMesh SplatMesh(const std::vector<SurfaceTarget>& targets) {
-  TriangleMesh mesh;
-  for (const SurfaceTarget& t : targets) {
-    const Eigen::Vector3d n = t.normal.normalized();
-    const Eigen::Vector3d u = n.unitOrthogonal();
-    const Eigen::Vector3d v = n.cross(u);
-    // Equilateral triangle of circumradius r has area 3 * sqrt(3) / 4 * r^2.
-    const double r = std::sqrt(std::max(2.0 * t.area_m2, 1e-8) * 4.0 / (3.0 * std::sqrt(3.0)));
-    const int base = static_cast<int>(mesh.positions.size());
-    for (int k = 0; k < 3; ++k) {
-      const double angle = 2.0 * M_PI * k / 3.0;
-      mesh.positions.push_back(t.position + r * (std::cos(angle) * u + std::sin(angle) * v));
-    }
-    mesh.triangles.emplace_back(base, base + 1, base + 2);
-  }
-  return mesh;
-}
-
-struct StageTimes {
-  std::vector<std::pair<std::string, double>> seconds;
-  Timer timer;
-  void Mark(std::string stage) {
-    seconds.emplace_back(std::move(stage), timer.ElapsedSeconds());
-    timer = Timer();
-  }
-  double Total() const {
-    double total = 0;
-    for (const auto& [stage, s] : seconds) total += s;
-    return total;
-  }
-};
-
 Status Run(const ViewsArgs& args) {
   const bool target_all = args.target == "all";
-  StageTimes times;
 
   // ---- Inputs.
   std::optional<ColmapModel> model;
@@ -139,216 +85,86 @@ Status Run(const ViewsArgs& args) {
     return InvalidArgumentError(
         fmt::format("--gsd = {} must be > 0 (metres per pixel)", args.gsd_m_per_px));
   }
-  // The camera's footprint at the target GSD: flagged triangles are split to
-  // a quarter of its shorter side, so each cluster point is well inside one photo.
-  const double footprint_m = std::min(camera->width, camera->height) * args.gsd_m_per_px;
-  const DeficiencyOptions deficiency_options{.max_edge_length_m = args.max_edge_m,
-                                             .target_all = target_all,
-                                             .max_subdivided_edge_m = footprint_m / 4.0,
-                                             .target_gsd_m_per_px = args.gsd_m_per_px};
-  RETURN_IF_ERROR(deficiency_options.Check());
-  const DbscanOptions dbscan_options{.epsilon_m = args.epsilon_m,
-                                     .min_points = args.min_points,
-                                     .max_points = args.max_points,
-                                     .max_angle_deg = args.max_angle_deg};
-  RETURN_IF_ERROR(dbscan_options.Check());
-  const CameraConeOptions cone_options{.practical_angle_deg = args.practical_angle_deg,
-                                       .num_sphere_points = args.sphere_points,
-                                       .target_gsd_m_per_px = args.gsd_m_per_px,
-                                       .clearance_m = args.clearance_m};
-  RETURN_IF_ERROR(cone_options.Check());
-  const ViewSelectionOptions selection_options{.method = args.method == "thesis"
-                                                             ? ViewSelectionMethod::kThesis
-                                                             : ViewSelectionMethod::kCoverage,
-                                               .target_gsd_m_per_px = args.gsd_m_per_px,
-                                               .seed = args.seed,
-                                               .max_samples_per_target = args.max_samples};
-  RETURN_IF_ERROR(selection_options.Check());
+  PlanViewsOptions options{
+      .target_gsd_m_per_px = args.gsd_m_per_px,
+      .target_all = target_all,
+      .roi = roi,
+      .home = home,
+      .deficiency = {.max_edge_length_m = args.max_edge_m},
+      .dbscan = {.epsilon_m = args.epsilon_m,
+                 .min_points = args.min_points,
+                 .max_points = args.max_points,
+                 .max_angle_deg = args.max_angle_deg},
+      .cones = {.practical_angle_deg = args.practical_angle_deg,
+                .num_sphere_points = args.sphere_points,
+                .clearance_m = args.clearance_m},
+      .selection = {.method = args.method == "thesis" ? ViewSelectionMethod::kThesis
+                                                      : ViewSelectionMethod::kCoverage,
+                    .seed = args.seed,
+                    .max_samples_per_target = args.max_samples}};
+  RETURN_IF_ERROR(options.Check());
 
   // Planning never looks at colour: the textures are not decoded.
-  ASSIGN_OR_RETURN(auto surface,
+  Timer read_timer;
+  ASSIGN_OR_RETURN(const auto surface,
                    ReadMeshOrPointCloud(args.mesh, MeshReadOptions{.skip_textures = true}));
-  times.Mark("read");
-
-  // ---- 1. Targets: the deficient surface (or all of it).
-  std::vector<SurfaceTarget> targets;
-  std::array<DeficiencyResult::ClassTotal, 3> totals{};
-  std::unique_ptr<RayCaster> caster;
-  if (auto* cloud = std::get_if<PointCloud>(&surface)) {
-    if (!target_all) {
-      return InvalidArgumentError(fmt::format(
-          "{}: is a point cloud ({} points, no triangles); the triangle-size test needs a mesh: "
-          "pass --target all to plan full coverage of the points",
-          args.mesh, cloud->size()));
+  if (const auto* cloud = std::get_if<PointCloud>(&surface); cloud && !target_all) {
+    return InvalidArgumentError(fmt::format(
+        "{}: is a point cloud ({} points, no triangles); the triangle-size test needs a mesh: "
+        "pass --target all to plan full coverage of the points",
+        args.mesh, cloud->size()));
+  }
+  const double read_s = read_timer.ElapsedSeconds();
+  std::vector<ObservingCamera> observed;
+  if (model) {
+    for (const auto& [id, image] : model->images) {
+      observed.push_back(
+          {.camera = *model->FindCamera(image.camera_id), .cam_from_world = image.cam_from_world});
     }
-    // Normals from the 10 nearest neighbours, facing up out of the scene
-    // (or towards home); each point becomes a small disc-like triangle for
-    // the line-of-sight and clearance tests.
-    const Eigen::AlignedBox3d box = cloud->BoundingBox();
-    const Eigen::Vector3d hint =
-        home.value_or(box.center() + Eigen::Vector3d(0, 0, 2.0 * box.sizes().norm()));
-    ASSIGN_OR_RETURN(targets, TargetsFromPointCloud(*cloud, 10, hint));
-    ASSIGN_OR_RETURN(caster, RayCaster::Build(SplatMesh(targets)));
-    auto& deficient = totals[static_cast<int>(SurfaceClass::kDeficient)];
-    deficient.triangles = static_cast<int>(targets.size());
-    for (const SurfaceTarget& t : targets) deficient.area_m2 += t.area_m2;
-  } else {
-    const TriangleMesh& mesh = std::get<TriangleMesh>(surface);
-    std::vector<ObservingCamera> cameras;
-    if (model) {
-      for (const auto& [id, image] : model->images) {
-        cameras.push_back({.camera = *model->FindCamera(image.camera_id),
-                           .cam_from_world = image.cam_from_world});
-      }
-    }
-    ASSIGN_OR_RETURN(caster, RayCaster::Build(mesh));
-    ASSIGN_OR_RETURN(const DeficiencyResult deficiency,
-                     FindDeficientSurface(mesh, cameras, deficiency_options, caster.get()));
-    targets = TargetsFromDeficiency(deficiency);
-    totals = deficiency.totals;
   }
-  // Only the surface inside the ROI is planned for: the preview mesh of a
-  // survey reaches well beyond it, and a target outside it could only be
-  // seen from outside.
-  int outside_roi_targets = 0;
-  double outside_roi_area_m2 = 0.0;
-  if (!roi.vertices.empty()) {
-    std::erase_if(targets, [&](const SurfaceTarget& t) {
-      if (Contains(roi, t.position.head<2>())) return false;
-      ++outside_roi_targets;
-      outside_roi_area_m2 += t.area_m2;
-      return true;
-    });
-  }
-  const size_t num_planned_targets = targets.size();
-  times.Mark("deficiency");
+  ASSIGN_OR_RETURN(PlanViewsResult result, PlanViews(surface, observed, *camera, options));
 
-  // ---- 2. Clusters.
-  std::vector<ClusterPoint> points;
-  points.reserve(targets.size());
-  for (const SurfaceTarget& t : targets) {
-    points.push_back(
-        {.position = t.position, .normal = t.normal, .weight = std::max(t.area_m2, 1e-12)});
-  }
-  ASSIGN_OR_RETURN(const DbscanResult clusters, Dbscan(points, dbscan_options));
-  times.Mark("clustering");
-
-  // ---- 3. Camera cones. The look-at point is the cluster centroid snapped
-  // onto the surface (a curved cluster's centroid lies inside it, where no
-  // line of sight reaches).
-  std::vector<ViewTarget> view_targets;
-  for (const Cluster& cluster : clusters.clusters) {
-    ViewTarget target{.look_at = caster->ClosestPoint(cluster.centroid).point,
-                      .normal = cluster.mean_normal};
-    for (const int member : cluster.members) {
-      target.sample_positions.push_back(targets[member].position);
-      target.sample_normals.push_back(targets[member].normal);
-      target.sample_areas.push_back(targets[member].area_m2);
-    }
-    view_targets.push_back(std::move(target));
-  }
-  CameraConeStats cone_stats;
-  ASSIGN_OR_RETURN(const std::vector<CandidateView> candidates,
-                   CameraCones(view_targets, *camera, *caster, roi, cone_options, &cone_stats));
-  times.Mark("camera_cones");
-
-  // ---- 4. Views.
-  ASSIGN_OR_RETURN(const ViewSelectionResult selection,
-                   SelectViews(candidates, view_targets, *camera, *caster, selection_options));
-  times.Mark("selection");
-
-  // ---- Output.
-  ordered_json classes = ordered_json::object();
-  for (int c = 0; c < 3; ++c) {
-    classes[std::string(SurfaceClassName(static_cast<SurfaceClass>(c)))] = {
-        {"triangles", totals[c].triangles}, {"area_m2", totals[c].area_m2}};
-  }
-  ordered_json cluster_json = ordered_json::array();
-  for (size_t i = 0; i < clusters.clusters.size(); ++i) {
-    const Cluster& c = clusters.clusters[i];
-    cluster_json.push_back(
-        {{"id", i},
-         {"centroid", Vec3(c.centroid)},
-         {"look_at", Vec3(view_targets[i].look_at)},
-         {"normal", Vec3(c.mean_normal)},
-         {"area_m2", c.weight},
-         {"points", c.members.size()},
-         {"candidates",
-          cone_stats.candidates_per_target.empty() ? 0 : cone_stats.candidates_per_target[i]},
-         {"views", selection.views_per_target.empty() ? 0 : selection.views_per_target[i]}});
-  }
-  ViewPlan plan{.camera = *camera,
-                .gsd_m_per_px = args.gsd_m_per_px,
-                .clearance_m = args.clearance_m,
-                .home = home};
-  PointCloud ply;
-  for (size_t i = 0; i < selection.chosen.size(); ++i) {
-    const CandidateView& v = candidates[selection.chosen[i]];
-    plan.views.push_back({.id = static_cast<int>(i),
-                          .position = v.position,
-                          .look_at = v.look_at,
-                          .yaw_deg = v.yaw_deg,
-                          .gimbal_pitch_deg = v.gimbal_pitch_deg,
-                          .cluster = v.target});
-  }
-  for (size_t i = 0; i < targets.size(); ++i) {
-    ply.positions.push_back(targets[i].position);
-    ply.colors.push_back(ClusterColor(clusters.labels[i]));
-  }
-  for (const int chosen : selection.chosen) {
-    ply.positions.push_back(candidates[chosen].position);
-    ply.colors.push_back(Eigen::Vector3f::Ones());
-  }
-  ordered_json stage_seconds = ordered_json::object();
-  for (const auto& [stage, s] : times.seconds) stage_seconds[stage] = s;
-  plan.report = {
-      {"mesh", args.mesh},
-      {"target", args.target},
-      {"method", args.method},
-      {"distance_m", camera->DistanceForGsd(args.gsd_m_per_px)},
-      {"surface", classes},
-      {"outside_roi", {{"targets", outside_roi_targets}, {"area_m2", outside_roi_area_m2}}},
-      {"clusters", cluster_json},
-      {"noise_points", clusters.num_noise},
-      {"candidates", candidates.size()},
-      {"rejected",
-       {{"line_of_sight", cone_stats.rejected_line_of_sight},
-        {"clearance", cone_stats.rejected_clearance},
-        {"roi", cone_stats.rejected_roi},
-        {"pitch", cone_stats.rejected_pitch}}},
-      {"covered_area_m2", selection.covered_area_m2},
-      {"target_area_m2", selection.total_area_m2},
-      {"seconds", stage_seconds},
-  };
+  // views.json: the mesh first, then the planning report. No timings in it:
+  // the same inputs give the same file.
+  ordered_json report = {{"mesh", args.mesh}};
+  for (const auto& [key, value] : result.plan.report.items()) report[key] = value;
+  result.plan.report = std::move(report);
   const fs::path out = args.out;
-  RETURN_IF_ERROR(WriteViewPlan(plan, out));
+  RETURN_IF_ERROR(WriteViewPlan(result.plan, out));
   fs::path ply_path = out;
   ply_path.replace_extension(".ply");
-  if (!ply.positions.empty()) RETURN_IF_ERROR(WritePly(ply, ply_path));
+  if (!result.inspection.positions.empty()) {
+    RETURN_IF_ERROR(WritePly(result.inspection, ply_path));
+  }
 
-  const auto& deficient = totals[static_cast<int>(SurfaceClass::kDeficient)];
-  const auto& textureless = totals[static_cast<int>(SurfaceClass::kTextureless)];
-  if (num_planned_targets == 0) {
+  const auto& deficient = result.totals[static_cast<int>(SurfaceClass::kDeficient)];
+  const auto& textureless = result.totals[static_cast<int>(SurfaceClass::kTextureless)];
+  if (result.num_targets == 0) {
     std::printf(
         "views: no surface needs new photos (%d triangles, %.1f m^2 textureless; %.1f m^2 "
         "deficient outside the ROI); no views -> %s\n",
-        textureless.triangles, textureless.area_m2, outside_roi_area_m2, out.c_str());
+        textureless.triangles, textureless.area_m2, result.outside_roi_area_m2, out.c_str());
     return OkStatus();
   }
-  std::string stages;
-  for (const auto& [stage, s] : times.seconds) stages += fmt::format(" {} {:.2f}s", stage, s);
+  std::string stages = fmt::format(" read {:.2f}s", read_s);
+  double total_s = read_s;
+  for (const auto& [stage, s] : result.seconds) {
+    stages += fmt::format(" {} {:.2f}s", stage, s);
+    total_s += s;
+  }
+  const ViewSelectionResult& selection = result.selection;
   std::printf(
       "%s\n",
       fmt::format(
           "views: {} deficient triangles ({:.1f} m^2; {:.1f} m^2 outside the ROI), {} textureless "
           "({:.1f} m^2), {} clusters ({} noise points), {} candidates, {} views chosen ({:.0f} % "
           "of {:.1f} m^2 seen twice) -> {} |{} | total {:.2f}s",
-          deficient.triangles, deficient.area_m2, outside_roi_area_m2, textureless.triangles,
-          textureless.area_m2, clusters.clusters.size(), clusters.num_noise, candidates.size(),
+          deficient.triangles, deficient.area_m2, result.outside_roi_area_m2, textureless.triangles,
+          textureless.area_m2, result.num_clusters, result.num_noise, result.num_candidates,
           selection.chosen.size(),
           selection.total_area_m2 > 0 ? 100.0 * selection.covered_area_m2 / selection.total_area_m2
                                       : 0.0,
-          selection.total_area_m2, out.string(), stages, times.Total())
+          selection.total_area_m2, out.string(), stages, total_s)
           .c_str());
   return OkStatus();
 }

@@ -1,0 +1,238 @@
+#include "scanplan/viewpoints/plan_views.h"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <memory>
+#include <numbers>
+
+#include "scanplan/analysis/targets.h"
+#include "scanplan/geometry/raycaster.h"
+#include "scanplan/io/json_fields.h"
+#include "scanplan/util/timer.h"
+
+namespace scanplan {
+namespace {
+
+using nlohmann::ordered_json;
+
+// A distinct, stable colour per cluster (golden-ratio hue steps).
+Eigen::Vector3f ClusterColor(int cluster) {
+  if (cluster < 0) return Eigen::Vector3f(0.4f, 0.4f, 0.4f);
+  const float h = static_cast<float>(std::fmod(cluster * 0.618033988749895, 1.0)) * 6.0f;
+  const float x = 1.0f - std::abs(std::fmod(h, 2.0f) - 1.0f);
+  const int sector = static_cast<int>(h);
+  const Eigen::Vector3f rgb[6] = {{1, x, 0}, {x, 1, 0}, {0, 1, x}, {0, x, 1}, {x, 0, 1}, {1, 0, x}};
+  return rgb[std::min(sector, 5)] * 0.9f;
+}
+
+// One small triangle per point target, in its tangent plane, of twice the
+// point's area (neighbouring splats overlap, so rays cannot slip between
+// them): a stand-in surface for the ray tests when the input is a point
+// cloud (surface splatting; no meshing needed).
+TriangleMesh SplatMesh(const std::vector<SurfaceTarget>& targets) {
+  TriangleMesh mesh;
+  for (const SurfaceTarget& t : targets) {
+    const Eigen::Vector3d n = t.normal.normalized();
+    const Eigen::Vector3d u = n.unitOrthogonal();
+    const Eigen::Vector3d v = n.cross(u);
+    // Equilateral triangle of circumradius r has area 3 * sqrt(3) / 4 * r^2.
+    const double r = std::sqrt(std::max(2.0 * t.area_m2, 1e-8) * 4.0 / (3.0 * std::sqrt(3.0)));
+    const int base = static_cast<int>(mesh.positions.size());
+    for (int k = 0; k < 3; ++k) {
+      const double angle = 2.0 * std::numbers::pi * k / 3.0;
+      mesh.positions.push_back(t.position + r * (std::cos(angle) * u + std::sin(angle) * v));
+    }
+    mesh.triangles.emplace_back(base, base + 1, base + 2);
+  }
+  return mesh;
+}
+
+// The options with the GSD and target_all fields filled in from the top.
+PlanViewsOptions Resolved(const PlanViewsOptions& options, const Camera& camera) {
+  PlanViewsOptions o = options;
+  const double gsd = options.target_gsd_m_per_px;
+  // Flagged triangles are split to a quarter of the footprint's shorter
+  // side, so each cluster point is well inside one photo.
+  o.deficiency.max_subdivided_edge_m = std::min(camera.width, camera.height) * gsd / 4.0;
+  o.deficiency.target_gsd_m_per_px = gsd;
+  o.deficiency.target_all = options.target_all;
+  o.cones.target_gsd_m_per_px = gsd;
+  o.selection.target_gsd_m_per_px = gsd;
+  return o;
+}
+
+}  // namespace
+
+Status PlanViewsOptions::Check() const {
+  if (!(target_gsd_m_per_px > 0.0) || !std::isfinite(target_gsd_m_per_px)) {
+    return InvalidArgumentError(fmt::format(
+        "PlanViewsOptions::target_gsd_m_per_px = {} must be > 0 and finite (metres per pixel)",
+        target_gsd_m_per_px));
+  }
+  RETURN_IF_ERROR(dbscan.Check());
+  RETURN_IF_ERROR(cones.Check());
+  RETURN_IF_ERROR(selection.Check());
+  return OkStatus();
+}
+
+StatusOr<PlanViewsResult> PlanViews(const std::variant<TriangleMesh, PointCloud>& surface,
+                                    const std::vector<ObservingCamera>& observed,
+                                    const Camera& camera, const PlanViewsOptions& options) {
+  RETURN_IF_ERROR(options.Check());
+  RETURN_IF_ERROR(camera.Validate().WithContext("PlanViews: camera"));
+  const PlanViewsOptions o = Resolved(options, camera);
+  RETURN_IF_ERROR(o.deficiency.Check());
+  PlanViewsResult result;
+  Timer timer;
+  auto mark = [&](const char* stage) {
+    result.seconds.emplace_back(stage, timer.ElapsedSeconds());
+    timer.Restart();
+  };
+
+  // ---- 1. Targets: the deficient surface (or all of it).
+  std::vector<SurfaceTarget> targets;
+  std::unique_ptr<RayCaster> caster;
+  if (const auto* cloud = std::get_if<PointCloud>(&surface)) {
+    if (!o.target_all) {
+      return InvalidArgumentError(fmt::format(
+          "the surface is a point cloud ({} points, no triangles); the triangle-size test "
+          "needs a mesh: plan full coverage of the points (target all)",
+          cloud->size()));
+    }
+    // Normals from the 10 nearest neighbours, facing up out of the scene
+    // (or towards home); each point becomes a small disc-like triangle for
+    // the line-of-sight and clearance tests.
+    const Eigen::AlignedBox3d box = cloud->BoundingBox();
+    const Eigen::Vector3d hint =
+        o.home.value_or(box.center() + Eigen::Vector3d(0, 0, 2.0 * box.sizes().norm()));
+    ASSIGN_OR_RETURN(targets, TargetsFromPointCloud(*cloud, 10, hint));
+    ASSIGN_OR_RETURN(caster, RayCaster::Build(SplatMesh(targets)));
+    auto& deficient = result.totals[static_cast<int>(SurfaceClass::kDeficient)];
+    deficient.triangles = static_cast<int>(targets.size());
+    for (const SurfaceTarget& t : targets) deficient.area_m2 += t.area_m2;
+  } else {
+    const TriangleMesh& mesh = std::get<TriangleMesh>(surface);
+    ASSIGN_OR_RETURN(caster, RayCaster::Build(mesh));
+    ASSIGN_OR_RETURN(const DeficiencyResult deficiency,
+                     FindDeficientSurface(mesh, observed, o.deficiency, caster.get()));
+    targets = TargetsFromDeficiency(deficiency);
+    result.totals = deficiency.totals;
+  }
+  // Only the surface inside the ROI is planned for: the preview mesh of a
+  // survey reaches well beyond it, and a target outside it could only be
+  // seen from outside.
+  int outside_roi_targets = 0;
+  if (!o.roi.vertices.empty()) {
+    std::erase_if(targets, [&](const SurfaceTarget& t) {
+      if (Contains(o.roi, t.position.head<2>())) return false;
+      ++outside_roi_targets;
+      result.outside_roi_area_m2 += t.area_m2;
+      return true;
+    });
+  }
+  result.num_targets = static_cast<int>(targets.size());
+  mark("deficiency");
+
+  // ---- 2. Clusters.
+  std::vector<ClusterPoint> points;
+  points.reserve(targets.size());
+  for (const SurfaceTarget& t : targets) {
+    points.push_back(
+        {.position = t.position, .normal = t.normal, .weight = std::max(t.area_m2, 1e-12)});
+  }
+  ASSIGN_OR_RETURN(const DbscanResult clusters, Dbscan(points, o.dbscan));
+  result.num_clusters = static_cast<int>(clusters.clusters.size());
+  result.num_noise = clusters.num_noise;
+  mark("clustering");
+
+  // ---- 3. Camera cones. The look-at point is the cluster centroid snapped
+  // onto the surface (a curved cluster's centroid lies inside it, where no
+  // line of sight reaches).
+  std::vector<ViewTarget> view_targets;
+  for (const Cluster& cluster : clusters.clusters) {
+    ViewTarget target{.look_at = caster->ClosestPoint(cluster.centroid).point,
+                      .normal = cluster.mean_normal};
+    for (const int member : cluster.members) {
+      target.sample_positions.push_back(targets[member].position);
+      target.sample_normals.push_back(targets[member].normal);
+      target.sample_areas.push_back(targets[member].area_m2);
+    }
+    view_targets.push_back(std::move(target));
+  }
+  CameraConeStats cone_stats;
+  ASSIGN_OR_RETURN(const std::vector<CandidateView> candidates,
+                   CameraCones(view_targets, camera, *caster, o.roi, o.cones, &cone_stats));
+  result.num_candidates = static_cast<int>(candidates.size());
+  mark("camera_cones");
+
+  // ---- 4. Views.
+  ASSIGN_OR_RETURN(result.selection,
+                   SelectViews(candidates, view_targets, camera, *caster, o.selection));
+  const ViewSelectionResult& selection = result.selection;
+  mark("selection");
+
+  // ---- The plan and its report.
+  ordered_json classes = ordered_json::object();
+  for (int c = 0; c < 3; ++c) {
+    classes[std::string(SurfaceClassName(static_cast<SurfaceClass>(c)))] = {
+        {"triangles", result.totals[c].triangles}, {"area_m2", result.totals[c].area_m2}};
+  }
+  ordered_json cluster_json = ordered_json::array();
+  for (size_t i = 0; i < clusters.clusters.size(); ++i) {
+    const Cluster& c = clusters.clusters[i];
+    cluster_json.push_back(
+        {{"id", i},
+         {"centroid", Vec3Json(c.centroid)},
+         {"look_at", Vec3Json(view_targets[i].look_at)},
+         {"normal", Vec3Json(c.mean_normal)},
+         {"area_m2", c.weight},
+         {"points", c.members.size()},
+         {"candidates",
+          cone_stats.candidates_per_target.empty() ? 0 : cone_stats.candidates_per_target[i]},
+         {"views", selection.views_per_target.empty() ? 0 : selection.views_per_target[i]}});
+  }
+  ViewPlan& plan = result.plan;
+  plan = ViewPlan{.camera = camera,
+                  .gsd_m_per_px = o.target_gsd_m_per_px,
+                  .clearance_m = o.cones.clearance_m,
+                  .home = o.home};
+  for (size_t i = 0; i < selection.chosen.size(); ++i) {
+    const CandidateView& v = candidates[selection.chosen[i]];
+    plan.views.push_back({.id = static_cast<int>(i),
+                          .position = v.position,
+                          .look_at = v.look_at,
+                          .yaw_deg = v.yaw_deg,
+                          .gimbal_pitch_deg = v.gimbal_pitch_deg,
+                          .cluster = v.target});
+  }
+  plan.report = {
+      {"target", o.target_all ? "all" : "deficient"},
+      {"method", o.selection.method == ViewSelectionMethod::kThesis ? "thesis" : "coverage"},
+      {"distance_m", camera.DistanceForGsd(o.target_gsd_m_per_px)},
+      {"surface", classes},
+      {"outside_roi", {{"targets", outside_roi_targets}, {"area_m2", result.outside_roi_area_m2}}},
+      {"clusters", cluster_json},
+      {"noise_points", clusters.num_noise},
+      {"candidates", candidates.size()},
+      {"rejected",
+       {{"line_of_sight", cone_stats.rejected_line_of_sight},
+        {"clearance", cone_stats.rejected_clearance},
+        {"roi", cone_stats.rejected_roi},
+        {"pitch", cone_stats.rejected_pitch}}},
+      {"covered_area_m2", selection.covered_area_m2},
+      {"target_area_m2", selection.total_area_m2},
+  };
+  for (size_t i = 0; i < targets.size(); ++i) {
+    result.inspection.positions.push_back(targets[i].position);
+    result.inspection.colors.push_back(ClusterColor(clusters.labels[i]));
+  }
+  for (const int chosen : selection.chosen) {
+    result.inspection.positions.push_back(candidates[chosen].position);
+    result.inspection.colors.push_back(Eigen::Vector3f::Ones());
+  }
+  return result;
+}
+
+}  // namespace scanplan

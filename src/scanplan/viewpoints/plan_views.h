@@ -1,0 +1,92 @@
+#pragma once
+
+// View planning from end to end (thesis section 2.3): the surface that needs
+// photos, its clusters, the camera cones and the chosen views, as one call
+// for `scanplan views` and the scan loop.
+//
+//   mesh (+ the photos so far) --> deficient surface (analysis/deficiency.h;
+//   or every triangle / point with target_all) --> cropped to the ROI -->
+//   DBSCAN clusters (clustering/dbscan.h) --> camera cones around each
+//   cluster's look-at (camera_cones.h) --> chosen views (view_selection.h).
+//
+// A point cloud (no triangles) is planned in full-coverage mode only: every
+// point is a target (normals from its neighbours, facing `home` or up), and
+// each becomes a small splat triangle for the ray tests. Frames: local ENU
+// metres.
+
+#include <Eigen/Core>
+#include <optional>
+#include <string>
+#include <utility>
+#include <variant>
+#include <vector>
+
+#include "scanplan/analysis/deficiency.h"
+#include "scanplan/clustering/dbscan.h"
+#include "scanplan/geometry/camera.h"
+#include "scanplan/geometry/mesh.h"
+#include "scanplan/geometry/polygon.h"
+#include "scanplan/util/status.h"
+#include "scanplan/viewpoints/camera_cones.h"
+#include "scanplan/viewpoints/view_plan.h"
+#include "scanplan/viewpoints/view_selection.h"
+
+namespace scanplan {
+
+struct PlanViewsOptions {
+  // The ground sample distance wanted, metres per pixel (> 0): it sets the
+  // cones' distance, the selection's GSD test and the subdivision (flagged
+  // triangles are split to a quarter of the camera's footprint there).
+  double target_gsd_m_per_px = 0.01;
+  // Every triangle (or point) is a target, not only the deficient ones.
+  bool target_all = false;
+  // Only targets whose x, y lie in this polygon are planned for (the others
+  // are counted as outside the ROI); candidates must lie in it too. Empty =
+  // no limit.
+  Polygon2d roi;
+  // Take-off point, kept in the plan; for point clouds also the side the
+  // normals face.
+  std::optional<Eigen::Vector3d> home;
+  // The stages' options. The GSD fields (deficiency.target_gsd_m_per_px,
+  // deficiency.max_subdivided_edge_m, cones.target_gsd_m_per_px,
+  // selection.target_gsd_m_per_px) and deficiency.target_all are set from
+  // the fields above.
+  DeficiencyOptions deficiency;
+  DbscanOptions dbscan;
+  CameraConeOptions cones;
+  ViewSelectionOptions selection;
+
+  // OK, or INVALID_ARGUMENT naming the field (the stages' own Check()).
+  Status Check() const;
+};
+
+struct PlanViewsResult {
+  // The chosen views and the planning report (surface classes, outside the
+  // ROI, clusters with look-at, normal, area, candidates and views,
+  // rejections, covered area). No timings: the same inputs give the same
+  // plan, byte for byte.
+  ViewPlan plan;
+  // For inspection: the targets coloured by cluster (grey = noise), then the
+  // chosen cameras in white.
+  PointCloud inspection;
+  std::array<DeficiencyResult::ClassTotal, 3> totals{};  // indexed by SurfaceClass
+  int num_targets = 0;                                   // planned for (inside the ROI)
+  double outside_roi_area_m2 = 0.0;
+  int num_clusters = 0;
+  int num_noise = 0;
+  int num_candidates = 0;
+  ViewSelectionResult selection;
+  // Seconds per stage: deficiency, clustering, camera_cones, selection.
+  std::vector<std::pair<std::string, double>> seconds;
+};
+
+// Plans views for `surface` with `camera`; `observed` are the photos taken
+// so far (for the textureless test; may be empty). The views keep
+// options.cones.clearance_m from the surface. Errors (INVALID_ARGUMENT): options.Check(); an
+// invalid camera; a point cloud without target_all ("the triangle-size test needs a mesh"); the
+// stages' own errors.
+StatusOr<PlanViewsResult> PlanViews(const std::variant<TriangleMesh, PointCloud>& surface,
+                                    const std::vector<ObservingCamera>& observed,
+                                    const Camera& camera, const PlanViewsOptions& options);
+
+}  // namespace scanplan

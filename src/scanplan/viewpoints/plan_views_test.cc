@@ -1,0 +1,56 @@
+#include "scanplan/viewpoints/plan_views.h"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include "scanplan/viewpoints/test_scene.h"
+
+namespace scanplan {
+namespace {
+
+using ::scanplan::viewpoints_test::Box;
+using ::scanplan::viewpoints_test::TestCamera;
+using ::testing::HasSubstr;
+
+TEST(PlanViewsOptionsTest, DefaultsAreValid) { EXPECT_TRUE(PlanViewsOptions{}.Check().ok()); }
+
+TEST(PlanViewsOptionsTest, BadFieldsAreNamed) {
+  const Status gsd = PlanViewsOptions{.target_gsd_m_per_px = 0}.Check();
+  EXPECT_EQ(gsd.code(), StatusCode::kInvalidArgument);
+  EXPECT_THAT(gsd.message(), HasSubstr("PlanViewsOptions::target_gsd_m_per_px = 0"));
+  const Status dbscan = PlanViewsOptions{.dbscan = {.epsilon_m = -1}}.Check();
+  EXPECT_THAT(dbscan.message(), HasSubstr("DbscanOptions::epsilon_m = -1"));
+}
+
+TEST(PlanViewsTest, TheBoxInFullCoverageGetsViewsOfItsSidesAndTop) {
+  // Full coverage of the 10 m box (12 triangles of 50 m^2, split to 1.2 m
+  // edges): views for the four sides and the top, none for the bottom
+  // (facing the ground, no cone candidate can look up at it), all at the
+  // 1 cm GSD distance (5.54 m) from their look-at.
+  const PlanViewsResult result =
+      PlanViews(Box(), {}, TestCamera(),
+                PlanViewsOptions{.target_gsd_m_per_px = 0.01, .target_all = true})
+          .value();
+  EXPECT_NEAR(result.totals[static_cast<int>(SurfaceClass::kDeficient)].area_m2, 600.0, 1e-6);
+  ASSERT_FALSE(result.plan.views.empty());
+  bool sees_top = false;
+  for (const PlannedView& view : result.plan.views) {
+    EXPECT_NEAR((view.position - view.look_at).norm(), TestCamera().DistanceForGsd(0.01), 1e-6);
+    EXPECT_GT(view.look_at.z(), 1e-6) << "nothing looks at the bottom face";
+    sees_top = sees_top || view.look_at.z() > 10.0 - 1e-6;
+  }
+  EXPECT_TRUE(sees_top);
+  EXPECT_EQ(result.inspection.positions.size(),
+            static_cast<size_t>(result.num_targets) + result.plan.views.size());
+}
+
+TEST(PlanViewsTest, PointCloudNeedsFullCoverage) {
+  PointCloud cloud;
+  cloud.positions = {Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(1, 0, 0), Eigen::Vector3d(0, 1, 0)};
+  const StatusOr<PlanViewsResult> result = PlanViews(cloud, {}, TestCamera(), PlanViewsOptions{});
+  EXPECT_EQ(result.status().code(), StatusCode::kInvalidArgument);
+  EXPECT_THAT(result.status().message(), HasSubstr("needs a mesh"));
+}
+
+}  // namespace
+}  // namespace scanplan
