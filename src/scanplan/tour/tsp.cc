@@ -185,8 +185,8 @@ std::vector<int> Christofides(const CostMatrix& costs) {
 //            done as two or three 2-opt moves.
 class LocalSearch {
  public:
-  LocalSearch(const CostMatrix& costs, int neighbours, double epsilon)
-      : costs_(costs), n_(static_cast<int>(costs.rows())), epsilon_(epsilon) {
+  LocalSearch(const CostMatrix& costs, int neighbours, int lk_depth, double epsilon)
+      : costs_(costs), n_(static_cast<int>(costs.rows())), lk_depth_(lk_depth), epsilon_(epsilon) {
     const int k = std::min(neighbours, n_ - 1);
     neighbours_.assign(n_, {});
     std::vector<int> others(n_);
@@ -209,6 +209,16 @@ class LocalSearch {
     for (int i = 0; i < n_; ++i) pos_[tour_[i]] = i;
   }
   const std::vector<int>& tour() const { return tour_; }
+  const std::vector<int>& positions() const { return pos_; }
+  // Puts back a tour saved with tour() and positions().
+  void Restore(const std::vector<int>& tour, const std::vector<int>& positions) {
+    std::copy(tour.begin(), tour.end(), tour_.begin());
+    std::copy(positions.begin(), positions.end(), pos_.begin());
+  }
+  // The tour's length change since the last ResetChange(), summed from the
+  // moves' gains (rounding aside, TourLength after minus before).
+  double change() const { return change_; }
+  void ResetChange() { change_ = 0.0; }
 
   // Runs 2-opt and Or-opt until no queued node has an improving move.
   void Optimize() {
@@ -216,7 +226,7 @@ class LocalSearch {
       const int a = queue_.front();
       queue_.pop_front();
       queued_[a] = 0;
-      if (TwoOpt(a) || OrOpt(a)) Push(a);
+      if (TwoOpt(a) || OrOpt(a) || LinKernighan(a)) Push(a);
     }
   }
   void PushAll() {
@@ -231,6 +241,15 @@ class LocalSearch {
     const int start = static_cast<int>(random.UniformInt(n_));
     const int length_b = 1 + static_cast<int>(random.UniformInt(max_length));
     const int length_c = 1 + static_cast<int>(random.UniformInt(max_length));
+    // A = ..a, B = b1..b2, C = c1..c2, D = d..: (a,b1), (b2,c1), (c2,d)
+    // become (a,c1), (c2,b1), (b2,d).
+    const int a = tour_[start];
+    const int b1 = tour_[(start + 1) % n_];
+    const int b2 = tour_[(start + length_b) % n_];
+    const int c1 = tour_[(start + length_b + 1) % n_];
+    const int c2 = tour_[(start + length_b + length_c) % n_];
+    const int d = tour_[(start + length_b + length_c + 1) % n_];
+    change_ += C(a, c1) + C(c2, b1) + C(b2, d) - C(a, b1) - C(b2, c1) - C(c2, d);
     std::vector<int> moved;
     moved.reserve(length_b + length_c);
     for (int i = 0; i < length_c; ++i) moved.push_back(tour_[(start + 1 + length_b + i) % n_]);
@@ -318,6 +337,7 @@ class LocalSearch {
         if (c == b || d == a) continue;
         const double gain = g1 + C(c, d) - C(b, d);
         if (gain > epsilon_) {
+          change_ -= gain;
           if (forward) {
             Move(a, b, c, d);
           } else {
@@ -364,6 +384,7 @@ class LocalSearch {
               const int x = after ? c : e;
               const int y = after ? e : c;
               const bool x_next_to_s2 = (x == c) == (end == s2);
+              change_ -= gain;
               ApplyOrMove(p, s1, s2, nx, x, y, x_next_to_s2);
               for (int v : {p, s1, s2, nx, x, y}) Push(v);
               return true;
@@ -388,9 +409,115 @@ class LocalSearch {
     if (!x_next_to_s2) Exchange(x, s2, s1, y);  // p nx ... x s1..s2 y
   }
 
+  // ---- Lin-Kernighan (Lin & Kernighan 1973), in the flip form of Johnson &
+  // McGeoch 1997 and Applegate et al. 2003: from t1 and its tour neighbour
+  // t2, remove (t1, t2), add (t2, t3) for a near neighbour t3 of t2 with
+  // positive partial gain, remove (t3, t4) with t4 the one neighbour of t3
+  // that lets (t4, t1) close a tour, and apply that 2-opt flip; t4 becomes
+  // the new t2 and the step repeats up to lk_depth_ times. The best closed
+  // tour seen along the way is kept (the flips after it are undone); when
+  // none is shorter every flip is undone. Breadth: the 3 best t3 (by
+  // c(t3, t4) - c(t2, t3)) at the first step, 2 at the second, 1 deeper,
+  // backtracking only when no improvement was found. An edge added by the
+  // move is never removed by it.
+  struct Flip {
+    int t1, t2, t4, t3;
+  };
+
+  bool LinKernighan(int t1) {
+    if (lk_depth_ <= 0 || n_ < 8) return false;
+    for (const bool forward : {true, false}) {
+      const int t2 = Next(t1, forward);
+      best_gain_ = 0.0;
+      best_flips_ = 0;
+      flips_.clear();
+      added_.clear();
+      if (LinKernighanStep(0, t1, t2, C(t1, t2))) {
+        while (flips_.size() > best_flips_) UndoFlip();
+        change_ -= best_gain_;
+        for (const Flip& flip : flips_) {
+          for (int v : {flip.t1, flip.t2, flip.t3, flip.t4}) Push(v);
+        }
+        return true;
+      }
+    }
+    return false;
+  }
+
+  // One step with (t1, t2) a tour edge to remove and `gain` = the removed
+  // minus the added lengths so far, (t1, t2) included. Returns true when an
+  // improvement was recorded (then the flips stay applied); else the tour is
+  // as on entry.
+  bool LinKernighanStep(int level, int t1, int t2, double gain) {
+    constexpr int kBreadth[] = {3, 2};
+    const int breadth = level < 2 ? kBreadth[level] : 1;
+    struct Candidate {
+      int t3, t4;
+      double score;
+    };
+    std::array<Candidate, kBreadth[0]> candidates;
+    int count = 0;
+    const bool t2_is_succ = Succ(t1) == t2;
+    const int t2_succ = Succ(t2);
+    const int t2_pred = Pred(t2);
+    for (const int t3 : neighbours_[t2]) {
+      const double g1 = gain - C(t2, t3);
+      if (g1 <= epsilon_) break;
+      if (t3 == t1 || t3 == t2_succ || t3 == t2_pred) continue;
+      const int t4 = t2_is_succ ? Pred(t3) : Succ(t3);
+      if (IsAdded(t3, t4)) continue;
+      const double score = C(t3, t4) - C(t2, t3);
+      int i = count < breadth ? count++ : breadth;
+      if (i == breadth && score <= candidates[breadth - 1].score) continue;
+      if (i == breadth) i = breadth - 1;
+      while (i > 0 && candidates[i - 1].score < score) {
+        candidates[i] = candidates[i - 1];
+        --i;
+      }
+      candidates[i] = {.t3 = t3, .t4 = t4, .score = score};
+    }
+    for (int c = 0; c < count; ++c) {
+      const auto [t3, t4, score] = candidates[c];
+      Exchange(t1, t2, t4, t3);  // (t1,t2), (t4,t3) -> (t1,t4), (t2,t3)
+      flips_.push_back({.t1 = t1, .t2 = t2, .t4 = t4, .t3 = t3});
+      added_.emplace_back(t2, t3);
+      const double open_gain = gain - C(t2, t3) + C(t3, t4);
+      const double closed_gain = open_gain - C(t4, t1);
+      if (closed_gain > best_gain_ + epsilon_) {
+        best_gain_ = closed_gain;
+        best_flips_ = flips_.size();
+      }
+      if (level + 1 < lk_depth_) LinKernighanStep(level + 1, t1, t4, open_gain);
+      if (best_gain_ > epsilon_) return true;
+      UndoFlip();
+    }
+    return false;
+  }
+
+  bool IsAdded(int a, int b) const {
+    for (const auto& [u, v] : added_) {
+      if ((u == a && v == b) || (u == b && v == a)) return true;
+    }
+    return false;
+  }
+
+  // Undoes the last flip: (t1,t4), (t2,t3) -> (t1,t2), (t4,t3).
+  void UndoFlip() {
+    const Flip flip = flips_.back();
+    flips_.pop_back();
+    added_.pop_back();
+    Exchange(flip.t1, flip.t4, flip.t2, flip.t3);
+  }
+
   const CostMatrix& costs_;
   const int n_;
+  const int lk_depth_;
   const double epsilon_;
+  std::vector<Flip> flips_;
+  std::vector<std::pair<int, int>> added_;
+  double best_gain_ = 0.0;
+  size_t best_flips_ = 0;
+  double change_ = 0.0;
   std::vector<std::vector<int>> neighbours_;
   std::vector<int> tour_;
   std::vector<int> pos_;
@@ -492,28 +619,36 @@ std::pair<std::vector<int>, int64_t> IteratedLocalSearch(const CostMatrix& costs
                                                          const TourOptions& options,
                                                          const Timer& timer) {
   const int n = static_cast<int>(costs.rows());
-  LocalSearch search(costs, options.neighbours, epsilon);
+  LocalSearch search(costs, options.neighbours, options.lin_kernighan_depth, epsilon);
   search.SetTour(GreedyTour(costs, search.neighbours()));
   search.PushAll();
   search.Optimize();
   std::vector<int> best = search.tour();
+  std::vector<int> best_positions = search.positions();
   double best_length = TourLength(costs, best, true);
+  // The moves' summed gains estimate each round's length; only a round that
+  // may be kept (within `slack` of the best, far above their rounding
+  // error) is measured exactly, so a rejected round costs no O(n) sum.
+  const double slack = 1e-9 * std::max(1.0, best_length);
   Random random(options.seed);
   int64_t round = 0;
   for (; options.max_rounds == 0 || round < options.max_rounds; ++round) {
     if (options.time_limit_s > 0 && timer.ElapsedSeconds() >= options.time_limit_s) break;
+    search.ResetChange();
     if (n < 8) {
       search.Shuffle(random);
     } else {
       search.DoubleBridge(random);
     }
     search.Optimize();
-    const double length = TourLength(costs, search.tour(), true);
-    if (length <= best_length + epsilon) {          // sideways moves walk plateaus
-      best_length = std::min(best_length, length);  // no drift by epsilon
+    const bool may_keep = n < 8 || search.change() <= epsilon + slack;
+    const double length = may_keep ? TourLength(costs, search.tour(), true) : best_length;
+    if (may_keep && length <= best_length + epsilon) {  // sideways moves walk plateaus
+      best_length = std::min(best_length, length);      // no drift by epsilon
       best = search.tour();
+      best_positions = search.positions();
     } else {
-      search.SetTour(best);
+      search.Restore(best, best_positions);
     }
   }
   return {best, round};
@@ -600,6 +735,11 @@ Status TourOptions::Check() const {
     return InvalidArgumentError(
         "TourOptions::time_limit_s = 0 and TourOptions::max_rounds = 0: the local search would "
         "never stop; set a time limit, a round limit or both");
+  }
+  if (lin_kernighan_depth < 0 || lin_kernighan_depth > 50) {
+    return InvalidArgumentError(fmt::format(
+        "TourOptions::lin_kernighan_depth = {} must be in 0..50 (0 = 2-opt and Or-opt only)",
+        lin_kernighan_depth));
   }
   if (neighbours < 2) {
     return InvalidArgumentError(

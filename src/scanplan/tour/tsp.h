@@ -25,12 +25,20 @@
 //   kLocalSearch   (default) greedy-edge start (Bentley 1992), then 2-opt and
 //                  Or-opt (segments of 1-3 nodes, either orientation) over
 //                  neighbour lists of the k nearest nodes with don't-look bits
-//                  (Bentley 1992; Johnson & McGeoch 1997), then iterated local
-//                  search (Lourenco, Martin & Stuetzle 2003): a segment
+//                  (Bentley 1992; Johnson & McGeoch 1997) and, where those
+//                  find nothing, a depth-limited Lin-Kernighan move (Lin &
+//                  Kernighan 1973, in Johnson & McGeoch's flip form: up to
+//                  lin_kernighan_depth sequential 2-opt flips, breadth 3 and
+//                  2 at the first two levels, 1 deeper, the best prefix
+//                  kept), then iterated local search (Lourenco, Martin &
+//                  Stuetzle 2003): a segment
 //                  double-bridge kick (Martin, Otto & Felten 1991) on a short
 //                  stretch of the tour, local search again from the kicked
 //                  nodes, keep the result when it is no longer (equal
 //                  tours are taken too, to walk plateaus), else go back.
+//                  On random uniform 1,000-point instances 1 s of it ends
+//                  about 0.9-1.1 % above the Held-Karp bound
+//                  (lower_bound.h), so within about 1 % of the optimum.
 //                  Open paths are solved as closed tours through an extra
 //                  node that is free to reach from node 0 and costs a large
 //                  constant from every other node, so it sits between node 0
@@ -63,7 +71,7 @@ using CostMatrix = Eigen::MatrixXd;
 enum class TourMethod {
   kMstTwoApprox,  // thesis: preorder walk of Prim's MST (2-approximation)
   kChristofides,  // MST + minimum-weight perfect matching (1.5-approximation)
-  kLocalSearch,   // greedy + 2-opt + Or-opt + iterated local search (best tours)
+  kLocalSearch,   // greedy + 2-opt/Or-opt/Lin-Kernighan + iterated local search
 };
 
 // "mst", "christofides", "local".
@@ -80,19 +88,25 @@ struct TourOptions {
   bool closed = true;
   // kLocalSearch only: wall-clock limit of the iterated local search,
   // seconds, finite and >= 0; 0 = no time limit (then max_rounds must be
-  // > 0). A safety cap: the construction and the first local search always
-  // run to the end, and max_rounds usually ends the search first.
+  // > 0). A cap: the construction and the first local search always run
+  // to the end; max_rounds usually ends the search first below ~200 cities,
+  // this limit above.
   double time_limit_s = 1.0;
   // kLocalSearch only: the number of kicks (rounds) of the iterated local
   // search, >= 0; 0 = no round limit (then time_limit_s must be > 0). A round
   // limit makes the result independent of the machine's speed: 50,000
-  // rounds take 0.15 s on 50-130 cities and 0.4 s on 1,000 (one 2020s x86
-  // core), so by default the rounds, not the time, end the search.
+  // rounds take about 0.3-0.9 s on 50-130 cities (one busy 2020s x86 core),
+  // so there the rounds usually end the search; on 1,000 cities they take
+  // more than 1 s, and the time limit ends it.
   int64_t max_rounds = 50000;
   // kLocalSearch only: the size of each node's neighbour list (its nearest
   // nodes by cost), which the moves search; >= 2. 5-10 is usual: more
   // finds slightly better local optima, more slowly.
   int neighbours = 10;
+  // kLocalSearch only: the most flips (2-opt steps) of one Lin-Kernighan
+  // move, tried where 2-opt and Or-opt find nothing; 0..50, 0 = no
+  // Lin-Kernighan (2-opt and Or-opt only).
+  int lin_kernighan_depth = 6;
   // kLocalSearch only: seed of the kicks' random numbers (util/random.h).
   uint64_t seed = 1;
 

@@ -81,6 +81,12 @@ TEST(TourOptionsTest, BadValuesAreNamed) {
   const Status neighbours = TourOptions{.neighbours = 1}.Check();
   EXPECT_EQ(neighbours.code(), StatusCode::kInvalidArgument);
   EXPECT_THAT(neighbours.message(), HasSubstr("TourOptions::neighbours = 1"));
+  const Status depth = TourOptions{.lin_kernighan_depth = -1}.Check();
+  EXPECT_EQ(depth.code(), StatusCode::kInvalidArgument);
+  EXPECT_THAT(depth.message(), HasSubstr("TourOptions::lin_kernighan_depth = -1"));
+  EXPECT_THAT(TourOptions{.lin_kernighan_depth = 51}.Check().message(),
+              HasSubstr("lin_kernighan_depth = 51 must be in 0..50"));
+  EXPECT_TRUE(TourOptions{.lin_kernighan_depth = 0}.Check().ok());
   // SolveTour checks its options first.
   const StatusOr<TourResult> result = SolveTour(CostMatrix::Zero(2, 2), {.neighbours = 0});
   EXPECT_EQ(result.status().code(), StatusCode::kInvalidArgument);
@@ -262,6 +268,43 @@ TEST(SolveTourTest, SameSeedSameTour) {
   EXPECT_EQ(a->order, b->order);
   EXPECT_EQ(a->length, b->length);
   EXPECT_EQ(a->rounds, 500);
+}
+
+TEST(SolveTourTest, LinKernighanKeepsTheExactAnswers) {
+  // Lin-Kernighan on and off (depth 0: 2-opt and Or-opt only) both find the
+  // brute-force optimum on small instances, closed and open.
+  for (int depth : {0, 1, 3, 6, 50}) {
+    for (uint64_t seed = 1; seed <= 3; ++seed) {
+      const CostMatrix costs = Euclidean(RandomPoints(9, 31 * seed));
+      for (bool closed : {true, false}) {
+        SCOPED_TRACE(::testing::Message() << "depth " << depth << " seed " << seed);
+        TourOptions options = Rounds(TourMethod::kLocalSearch, closed);
+        options.lin_kernighan_depth = depth;
+        StatusOr<TourResult> result = SolveTour(costs, options);
+        ASSERT_TRUE(result.ok());
+        ExpectVisitsEachOnce(*result, 9);
+        EXPECT_NEAR(result->length, BruteForce(costs, closed), 1e-9);
+      }
+    }
+  }
+}
+
+TEST(SolveTourTest, LinKernighanImprovesLargerTours) {
+  // 300 uniform points, the same 3,000 kicks: with Lin-Kernighan moves the
+  // tour is no longer than with 2-opt and Or-opt alone, still a
+  // permutation, and the same for the same seed.
+  const CostMatrix costs = Euclidean(RandomPoints(300, 21));
+  TourOptions options = Rounds(TourMethod::kLocalSearch, true, 3000);
+  options.lin_kernighan_depth = 0;
+  StatusOr<TourResult> plain = SolveTour(costs, options);
+  options.lin_kernighan_depth = 6;
+  StatusOr<TourResult> lk = SolveTour(costs, options);
+  StatusOr<TourResult> again = SolveTour(costs, options);
+  ASSERT_TRUE(plain.ok() && lk.ok() && again.ok());
+  ExpectVisitsEachOnce(*lk, 300);
+  EXPECT_LE(lk->length, plain->length);
+  EXPECT_NEAR(lk->length, TourLength(costs, lk->order, true), 1e-9);
+  EXPECT_EQ(lk->order, again->order);
 }
 
 TEST(SolveTourTest, LocalSearchBeatsTheConstructions) {
