@@ -65,8 +65,9 @@ add_subdirectory(src/scanplan/flight)
 add_subdirectory(src/scanplan/tour)
 add_subdirectory(src/scanplan/mission)
 add_subdirectory(src/scanplan/eval)
+add_subdirectory(src/scanplan/pipeline)
 # Every module, top to bottom: what the CLI, the cross-module tests and the benchmarks link.
-set(SCANPLAN_ALL_MODULES scanplan_eval scanplan_mission scanplan_tour scanplan_flight scanplan_viewpoints scanplan_clustering scanplan_analysis
+set(SCANPLAN_ALL_MODULES scanplan_pipeline scanplan_eval scanplan_mission scanplan_tour scanplan_flight scanplan_viewpoints scanplan_clustering scanplan_analysis
     scanplan_recon scanplan_sim scanplan_io scanplan_geometry scanplan_util)
 
 add_subdirectory(apps/scanplan)

@@ -43,5 +43,7 @@ Command RegisterRecon(CLI::App& app);
 Command RegisterViews(CLI::App& app);
 Command RegisterBench(CLI::App& app);
 Command RegisterPlan(CLI::App& app);
+Command RegisterScan(CLI::App& app);
+Command RegisterEval(CLI::App& app);
 
 }  // namespace scanplan::cli

@@ -12,7 +12,9 @@ std::vector<Command> RegisterCommands(CLI::App& app) {
       RegisterRecon(app),
       RegisterViews(app),
       RegisterPlan(app),
+      RegisterScan(app),
       RegisterBench(app),
+      RegisterEval(app),
   };
 }
 

@@ -1,0 +1,146 @@
+// scanplan scan [--scene GT | --kind castle] --out DIR: the automatic scan
+// loop in the simulator (pipeline/scan_loop.h): survey, fly, reconstruct,
+// plan views and flights, fly again, until nothing is left to photograph.
+// Killed at any point, the same command resumes.
+
+#include <fmt/format.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+#include <string>
+
+#include "cli_parse.h"
+#include "command.h"
+#include "scanplan/io/file_util.h"
+#include "scanplan/io/obj_writer.h"
+#include "scanplan/pipeline/scan_loop.h"
+#include "scanplan/sim/scenes.h"
+
+namespace scanplan::cli {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct ScanArgs {
+  std::string scene;
+  std::string kind = "castle";
+  std::string roi;
+  std::string home;
+  std::string camera = "sim640";
+  double altitude_m = 40.0;
+  double gsd_m_per_px = ScanOptions{}.target_gsd_m_per_px;
+  double clearance_m = ScanOptions{}.clearance_m;
+  int max_iterations = ScanOptions{}.max_iterations;
+  std::string method = "default";
+  double max_flight_time_s = ScanOptions{}.max_flight_time_s;
+  uint64_t seed = 1;
+  std::string out = "scan";
+};
+
+Status Run(const ScanArgs& args) {
+  const fs::path out = args.out;
+  ScanOptions options;
+  // The scene: the given mesh, or the bundled procedural one written into
+  // the work folder once.
+  std::optional<SceneInfo> info;
+  if (!args.scene.empty()) {
+    options.scene = args.scene;
+    const fs::path sidecar = args.scene + ".scene.json";
+    if (fs::exists(sidecar)) {
+      ASSIGN_OR_RETURN(SceneInfo read, ReadSceneInfo(sidecar));
+      info = std::move(read);
+    }
+  } else {
+    ASSIGN_OR_RETURN(const SceneKind kind, ParseSceneKind(args.kind));
+    options.scene = out / "scene" / (args.kind + ".obj");
+    const fs::path sidecar = options.scene.string() + ".scene.json";
+    if (!fs::exists(sidecar)) {
+      ASSIGN_OR_RETURN(Scene scene, BuildScene(kind, SceneOptions{.seed = args.seed}));
+      RETURN_IF_ERROR(WriteObj(scene.mesh, options.scene, ObjWriteOptions{}));
+      RETURN_IF_ERROR(WriteFileAtomically(sidecar, SceneInfoToJson(scene.info)));
+    }
+    ASSIGN_OR_RETURN(SceneInfo read, ReadSceneInfo(sidecar));
+    info = std::move(read);
+  }
+  if (!args.roi.empty()) {
+    ASSIGN_OR_RETURN(options.roi, ParseRoi(args.roi, "--roi"));
+  } else if (info) {
+    options.roi.vertices = info->roi_polygon_xy;
+  } else {
+    return InvalidArgumentError(
+        fmt::format("--roi is needed: {} has no .scene.json sidecar to suggest one", args.scene));
+  }
+  if (!args.home.empty()) {
+    ASSIGN_OR_RETURN(options.home, ParseVector3(args.home, "--home"));
+  } else if (info) {
+    options.home = info->home;
+  } else {
+    return InvalidArgumentError(
+        fmt::format("--home is needed: {} has no .scene.json sidecar to suggest one", args.scene));
+  }
+  ASSIGN_OR_RETURN(options.camera, ParseCamera(args.camera, "--camera"));
+  options.survey.altitude_m = args.altitude_m;
+  options.survey.front_overlap = 0.75;
+  options.survey.side_overlap = 0.6;
+  // Edge photos of a wider margin look past a procedural scene's ground, where
+  // there is nothing to match.
+  options.survey.margin_footprints = 0.25;
+  options.target_gsd_m_per_px = args.gsd_m_per_px;
+  options.clearance_m = args.clearance_m;
+  options.max_iterations = args.max_iterations;
+  options.method = args.method;
+  options.max_flight_time_s = args.max_flight_time_s;
+  options.seed = args.seed;
+
+  ASSIGN_OR_RETURN(const ScanResult result, RunScan(options, out));
+  std::string table = "iteration  step     seconds\n";
+  for (const ScanStepTime& t : result.times) {
+    table += fmt::format("{:>9}  {:<7} {:>8}\n", t.iteration, t.step,
+                         t.resumed ? std::string("resumed") : fmt::format("{:.1f}", t.seconds));
+  }
+  std::printf("%s", table.c_str());
+  std::printf("scan: %d iteration%s after the survey, %d photos, stopped: %s -> %s\n",
+              result.iterations, result.iterations == 1 ? "" : "s", result.photos,
+              result.stopped.c_str(), (out / "report.json").c_str());
+  return OkStatus();
+}
+
+}  // namespace
+
+Command RegisterScan(CLI::App& app) {
+  CLI::App* sub = app.add_subcommand(
+      "scan",
+      "The automatic scan loop in the simulator: survey, fly, reconstruct, plan views and "
+      "flights, fly again; resumes where a killed run stopped");
+  auto args = std::make_shared<ScanArgs>();
+  sub->add_option(
+      "--scene", args->scene,
+      "Ground-truth scene mesh (default: the bundled --kind scene, written into --out)");
+  sub->add_option("--kind", args->kind,
+                  "Bundled scene when no --scene: castle, boat, temple, block")
+      ->capture_default_str();
+  sub->add_option("--roi", args->roi, "Region to scan (default: the scene's suggested ROI)");
+  sub->add_option("--home", args->home, "Take-off point x,y,z (default: the scene's)");
+  sub->add_option("--camera", args->camera, "Camera MODEL,W,H,params or a preset")
+      ->capture_default_str();
+  sub->add_option("--altitude", args->altitude_m, "Survey altitude, m")->capture_default_str();
+  sub->add_option("--gsd", args->gsd_m_per_px, "Target GSD on the model, m/px")
+      ->capture_default_str();
+  sub->add_option("--clearance", args->clearance_m, "Least distance from the model, m")
+      ->capture_default_str();
+  sub->add_option("--max-iterations", args->max_iterations, "Iterations after the survey")
+      ->capture_default_str();
+  sub->add_option("--method", args->method, "default or thesis")
+      ->check(CLI::IsMember({"default", "thesis"}))
+      ->capture_default_str();
+  sub->add_option("--max-flight-time-s", args->max_flight_time_s, "Battery: longest flight, s")
+      ->capture_default_str();
+  sub->add_option("--seed", args->seed, "Seed of the scene and the planners")
+      ->capture_default_str();
+  sub->add_option("--out", args->out, "Work folder (resumed when it exists)")
+      ->capture_default_str();
+  return {.name = "scan", .app = sub, .run = [args] { return Run(*args); }};
+}
+
+}  // namespace scanplan::cli

@@ -1,0 +1,83 @@
+#include "scanplan/pipeline/scan_loop.h"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "scanplan/geometry/primitives.h"
+#include "scanplan/io/mesh_io.h"
+
+namespace scanplan {
+namespace {
+
+namespace fs = std::filesystem;
+using ::testing::HasSubstr;
+
+ScanOptions BoxScan(const fs::path& scene) {
+  ScanOptions options;
+  options.scene = scene;
+  options.roi = Polygon2d::Rectangle(-10, -10, 20, 20);
+  options.home = Eigen::Vector3d(-8, -8, 0);
+  options.camera = Camera::FromHorizontalFov(64, 48, 1.0);
+  options.survey.altitude_m = 30.0;
+  return options;
+}
+
+class ScanLoopTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() /
+           ("scanplan_scan_loop_" +
+            std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+    ASSERT_TRUE(
+        WritePly(MakeBox(Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(10, 10, 10)), dir_ / "box.ply")
+            .ok());
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  fs::path dir_;
+};
+
+TEST_F(ScanLoopTest, DefaultsNeedAScene) {
+  const Status status = ScanOptions{}.Check();
+  EXPECT_EQ(status.code(), StatusCode::kInvalidArgument);
+  EXPECT_THAT(status.message(), HasSubstr("ScanOptions::scene"));
+}
+
+TEST_F(ScanLoopTest, BadOptionsAreNamed) {
+  ScanOptions options = BoxScan(dir_ / "box.ply");
+  EXPECT_TRUE(options.Check().ok()) << options.Check().ToString();
+  options.clearance_m = 0;
+  EXPECT_THAT(options.Check().message(), HasSubstr("ScanOptions::clearance_m = 0"));
+  options = BoxScan(dir_ / "box.ply");
+  options.method = "fast";
+  EXPECT_THAT(options.Check().message(), HasSubstr("ScanOptions::method = \"fast\""));
+  options = BoxScan(dir_ / "box.ply");
+  options.max_iterations = -1;
+  EXPECT_THAT(options.Check().message(), HasSubstr("ScanOptions::max_iterations = -1"));
+}
+
+TEST_F(ScanLoopTest, MissingSceneIsNamedAndNothingIsWritten) {
+  const StatusOr<ScanResult> result = RunScan(BoxScan(dir_ / "none.ply"), dir_ / "work");
+  EXPECT_EQ(result.status().code(), StatusCode::kNotFound);
+  EXPECT_THAT(result.status().message(), HasSubstr("none.ply"));
+  EXPECT_FALSE(fs::exists(dir_ / "work"));
+}
+
+TEST_F(ScanLoopTest, RefusesAWorkFolderStartedWithOtherOptions) {
+  // A folder whose scan.json records another target GSD: refused before
+  // anything in it changes.
+  const fs::path work = dir_ / "work";
+  fs::create_directories(work);
+  std::ofstream(work / "scan.json") << R"({"format": "scanplan-scan", "version": 1})";
+  const StatusOr<ScanResult> result = RunScan(BoxScan(dir_ / "box.ply"), work);
+  EXPECT_EQ(result.status().code(), StatusCode::kFailedPrecondition);
+  EXPECT_THAT(result.status().message(), HasSubstr("refusing to mix two scans"));
+  EXPECT_FALSE(fs::exists(work / "iter_00"));
+}
+
+}  // namespace
+}  // namespace scanplan
