@@ -183,7 +183,6 @@ Status ScanOptions::Check() const {
 StatusOr<ScanResult> RunScan(const ScanOptions& options, const fs::path& work) {
   RETURN_IF_ERROR(options.Check());
   ASSIGN_OR_RETURN(TriangleMesh scene_mesh, ReadMesh(options.scene));
-  const Eigen::AlignedBox3d scene_box = scene_mesh.BoundingBox();
   std::error_code error;
   fs::create_directories(work, error);
   if (error)
@@ -264,7 +263,8 @@ StatusOr<ScanResult> RunScan(const ScanOptions& options, const fs::path& work) {
         mission_options.zone.clearance_m = options.clearance_m;
         mission_options.region =
             FlightRegion{.roi = FlightRoi(options.roi, hover, 2.0 * options.clearance_m + 5.0),
-                         .z_min_m = std::min(scene_box.min().z(), options.home.z()),
+                         // Planning knows only the preview, not the ground truth.
+                         .z_min_m = std::min(preview.BoundingBox().min().z(), options.home.z()),
                          .z_max_m = 120.0};
         mission_options.tour.seed = options.seed;
         mission_options.tour.time_limit_s = 10.0;  // a cap: the round limit decides
