@@ -98,6 +98,15 @@ GridPath PathSearcher::Finish(int32_t goal, int64_t expanded) {
   return path;
 }
 
+// kStartBlocked or kGoalBlocked when an end is not free, else kUnreachable
+// (the search decides).
+SearchOutcome PathSearcher::EndOutcome(const Eigen::Vector3i& start,
+                                       const Eigen::Vector3i& goal) const {
+  if (!grid_.IsFree(start)) return SearchOutcome::kStartBlocked;
+  if (!grid_.IsFree(goal)) return SearchOutcome::kGoalBlocked;
+  return SearchOutcome::kUnreachable;
+}
+
 GridPath PathSearcher::Search(SearchMethod method, const Eigen::Vector3i& start,
                               const Eigen::Vector3i& goal, const PathSearchOptions& options) {
   return method == SearchMethod::kAStar ? AStar(start, goal, options)
@@ -108,14 +117,8 @@ GridPath PathSearcher::AStar(const Eigen::Vector3i& start, const Eigen::Vector3i
                              const PathSearchOptions& options) {
   SCANPLAN_CHECK_OK(options.Check());
   GridPath result;
-  if (!grid_.IsFree(start)) {
-    result.outcome = SearchOutcome::kStartBlocked;
-    return result;
-  }
-  if (!grid_.IsFree(goal)) {
-    result.outcome = SearchOutcome::kGoalBlocked;
-    return result;
-  }
+  result.outcome = EndOutcome(start, goal);
+  if (result.outcome != SearchOutcome::kUnreachable) return result;
   NewSearch();
   const std::array<int64_t, 27> offsets = BlockOffsets(grid_);
   const int32_t start_index = static_cast<int32_t>(grid_.Index(start));
@@ -168,14 +171,8 @@ GridPath PathSearcher::LazyThetaStar(const Eigen::Vector3i& start, const Eigen::
                                      const PathSearchOptions& options) {
   SCANPLAN_CHECK_OK(options.Check());
   GridPath result;
-  if (!grid_.IsFree(start)) {
-    result.outcome = SearchOutcome::kStartBlocked;
-    return result;
-  }
-  if (!grid_.IsFree(goal)) {
-    result.outcome = SearchOutcome::kGoalBlocked;
-    return result;
-  }
+  result.outcome = EndOutcome(start, goal);
+  if (result.outcome != SearchOutcome::kUnreachable) return result;
   NewSearch();
   const std::array<int64_t, 27> offsets = BlockOffsets(grid_);
   const int32_t start_index = static_cast<int32_t>(grid_.Index(start));

@@ -123,6 +123,8 @@ class PathSearcher {
   const VoxelGrid& grid() const { return grid_; }
 
  private:
+  // kStartBlocked / kGoalBlocked for an end that is not free, else kUnreachable.
+  SearchOutcome EndOutcome(const Eigen::Vector3i& start, const Eigen::Vector3i& goal) const;
   struct OpenEntry {
     double f;
     double g;
