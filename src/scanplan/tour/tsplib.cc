@@ -175,6 +175,16 @@ Status ReadNumbers(Lines& lines, std::string_view file, std::string_view section
   return OkStatus();
 }
 
+// The value of a DIMENSION line: an integer in 1..1000000.
+StatusOr<int> ParseDimension(std::string_view value, std::string_view file, int line_number) {
+  const std::optional<long long> n = ToInteger(value);
+  if (!n || *n < 1 || *n > 1000000) {
+    return Malformed(file, line_number,
+                     fmt::format("DIMENSION '{}' is not an integer in 1..1000000", value));
+  }
+  return static_cast<int>(*n);
+}
+
 }  // namespace
 
 std::string_view TsplibEdgeWeightTypeName(TsplibEdgeWeightType type) {
@@ -309,12 +319,7 @@ StatusOr<TsplibInstance> ParseTsplib(std::string_view text, std::string_view fil
             line_number, value));
       }
     } else if (key == "DIMENSION") {
-      const std::optional<long long> n = ToInteger(value);
-      if (!n || *n < 1 || *n > 1000000) {
-        return Malformed(file, line_number,
-                         fmt::format("DIMENSION '{}' is not an integer in 1..1000000", value));
-      }
-      dimension = static_cast<int>(*n);
+      ASSIGN_OR_RETURN(dimension, ParseDimension(value, file, line_number));
     } else if (key == "EDGE_WEIGHT_TYPE") {
       if (value == "EUC_2D") {
         type = TsplibEdgeWeightType::kEuc2d;
@@ -457,12 +462,7 @@ StatusOr<std::vector<int>> ParseTsplibTour(std::string_view text, std::string_vi
                         line_number, value));
       }
     } else if (key == "DIMENSION") {
-      const std::optional<long long> n = ToInteger(value);
-      if (!n || *n < 1 || *n > 1000000) {
-        return Malformed(file, line_number,
-                         fmt::format("DIMENSION '{}' is not an integer in 1..1000000", value));
-      }
-      dimension = static_cast<int>(*n);
+      ASSIGN_OR_RETURN(dimension, ParseDimension(value, file, line_number));
     } else if (key == "TOUR_SECTION") {
       // DIMENSION is optional in tour files (rd100.opt.tour has none): then
       // the ids must be 1..count, each once.
