@@ -20,6 +20,7 @@
 #include "cli_parse.h"
 #include "command.h"
 #include "scanplan/eval/coverage.h"
+#include "scanplan/eval/eval_json.h"
 #include "scanplan/eval/recon_metrics.h"
 #include "scanplan/geometry/mesh_stats.h"
 #include "scanplan/io/colmap_model.h"
@@ -30,11 +31,6 @@ namespace scanplan::cli {
 namespace {
 
 using nlohmann::ordered_json;
-
-ordered_json StatsJson(const ValueStatistics& s) {
-  return ordered_json{{"count", s.count},   {"min", s.min}, {"max", s.max},      {"mean", s.mean},
-                      {"median", s.median}, {"p90", s.p90}, {"stddev", s.stddev}};
-}
 
 // Sampling density from a spacing in metres (one sample per spacing^2).
 StatusOr<double> DensityFromSpacing(double spacing_m) {
@@ -130,32 +126,10 @@ Status RunCoverage(const CoverageArgs& args) {
   }
 
   if (args.json) {
-    const ordered_json json = {
-        {"scene", args.scene},
-        {"cameras", args.cameras},
-        {"views", views.size()},
-        {"gsd_m_per_px", args.gsd_m_per_px},
-        {"gsd_tolerance", options.gsd_tolerance},
-        {"max_incidence_deg", options.max_incidence_deg},
-        {"min_triangulation_angle_deg", options.min_triangulation_angle_deg},
-        {"clearance_m", options.clearance_m},
-        {"coverable_distance_m", result.coverable_distance_m},
-        {"spacing_m", args.spacing_m},
-        {"samples", result.num_samples},
-        {"coverable_samples", result.num_coverable},
-        {"seen_samples", result.num_seen},
-        {"covered_samples", result.num_covered},
-        {"single_view_samples", result.num_single_view},
-        {"coverable_only_by_views_samples", result.num_coverable_only_by_views},
-        {"total_area_m2", result.total_area_m2},
-        {"coverable_area_m2", result.coverable_area_m2},
-        {"covered_area_m2", result.covered_area_m2},
-        {"covered_of_coverable", result.covered_of_coverable},
-        {"covered_of_total", result.covered_of_total},
-        {"single_view_of_coverable", result.single_view_of_coverable},
-        {"seen_of_coverable", result.seen_of_coverable},
-        {"seconds", {{"read", read_s}, {"coverage", compute_s}}},
-    };
+    ordered_json json = {{"scene", args.scene}, {"cameras", args.cameras}, {"views", views.size()}};
+    json.update(CoverageJson(result, options));
+    json["spacing_m"] = args.spacing_m;
+    json["seconds"] = {{"read", read_s}, {"coverage", compute_s}};
     std::printf("%s\n", json.dump(2).c_str());
   } else {
     std::printf(
@@ -280,25 +254,11 @@ Status RunRecon(const ReconArgs& args) {
   const double seconds = timer.ElapsedSeconds();
   const ReconMetrics& m = *metrics;
   if (args.json) {
-    ordered_json completeness = ordered_json::array();
-    for (size_t k = 0; k < m.thresholds_m.size(); ++k) {
-      completeness.push_back({{"threshold_m", m.thresholds_m[k]},
-                              {"completeness", m.completeness[k]},
-                              {"precision", m.precision[k]},
-                              {"f_score", m.f_score[k]}});
-    }
-    const ordered_json json = {
-        {"scene", args.scene},
-        {"reconstruction", args.model + args.mesh + args.points},
-        {"kind", kind},
-        {"reconstruction_points", m.num_reconstruction_points},
-        {"truth_samples", m.num_truth_samples},
-        {"truth_area_m2", m.truth_area_m2},
-        {"accuracy_m", StatsJson(m.accuracy_m)},
-        {"completeness_distance_m", StatsJson(m.completeness_distance_m)},
-        {"thresholds", completeness},
-        {"seconds", seconds},
-    };
+    ordered_json json = {{"scene", args.scene},
+                         {"reconstruction", args.model + args.mesh + args.points},
+                         {"kind", kind}};
+    json.update(ReconMetricsJson(m));
+    json["seconds"] = seconds;
     std::printf("%s\n", json.dump(2).c_str());
   } else {
     std::string per_threshold;

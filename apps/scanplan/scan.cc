@@ -34,6 +34,10 @@ struct ScanArgs {
   int max_iterations = ScanOptions{}.max_iterations;
   std::string method = "default";
   double max_flight_time_s = ScanOptions{}.max_flight_time_s;
+  double target_coverage = ScanOptions{}.target_coverage;
+  double min_coverage_gain = ScanOptions{}.min_coverage_gain;
+  int max_features = ReconOptions{}.max_num_features;
+  bool no_baseline = false;
   uint64_t seed = 1;
   std::string out = "scan";
 };
@@ -91,18 +95,43 @@ Status Run(const ScanArgs& args) {
   options.max_iterations = args.max_iterations;
   options.method = args.method;
   options.max_flight_time_s = args.max_flight_time_s;
+  options.target_coverage = args.target_coverage;
+  options.min_coverage_gain = args.min_coverage_gain;
+  options.recon.max_num_features = args.max_features;
+  options.baseline_qgc = !args.no_baseline;
   options.seed = args.seed;
 
   ASSIGN_OR_RETURN(const ScanResult result, RunScan(options, out));
-  std::string table = "iteration  step     seconds\n";
+  std::string table = "iteration  step     seconds\n";  // (r): done by an earlier run
   for (const ScanStepTime& t : result.times) {
     table += fmt::format("{:>9}  {:<7} {:>8}\n", t.iteration, t.step,
-                         t.resumed ? std::string("resumed") : fmt::format("{:.1f}", t.seconds));
+                         fmt::format("{:.1f}{}", t.seconds, t.resumed ? " (r)" : ""));
   }
   std::printf("%s", table.c_str());
+  std::string figures =
+      "iteration  photos  flights  length_m  time_min  min_clear_m  covered%  single%  "
+      "points  compl10cm%\n";
+  for (const ScanIteration& it : result.per_iteration) {
+    figures += fmt::format(
+        "{:>9}  {:>6}  {:>7}  {:>8.0f}  {:>8.1f}  {:>11.2f}  {:>8.1f}  {:>7.1f}  "
+        "{:>6}  {:>10.1f}\n",
+        it.iteration, it.total_photos, it.flights, it.length_m, it.time_s / 60.0,
+        it.min_clearance_m, 100.0 * it.covered_of_coverable, 100.0 * it.single_view_of_coverable,
+        it.points, 100.0 * it.completeness_10cm);
+  }
+  if (result.baseline_qgc) {
+    const ScanIteration& q = *result.baseline_qgc;
+    figures += fmt::format(
+        "{:>9}  {:>6}  {:>7}  {:>8.0f}  {:>8.1f}  {:>11.2f}  {:>8.1f}  {:>7.1f}  "
+        "{:>6}  {:>10.1f}\n",
+        "qgc", q.total_photos, q.flights, q.length_m, q.time_s / 60.0, q.min_clearance_m,
+        100.0 * q.covered_of_coverable, 100.0 * q.single_view_of_coverable, q.points,
+        100.0 * q.completeness_10cm);
+  }
+  std::printf("%s", figures.c_str());
   std::printf("scan: %d iteration%s after the survey, %d photos, stopped: %s -> %s\n",
               result.iterations, result.iterations == 1 ? "" : "s", result.photos,
-              result.stopped.c_str(), (out / "report.json").c_str());
+              result.stopped.c_str(), (out / "report.md").c_str());
   return OkStatus();
 }
 
@@ -136,6 +165,16 @@ Command RegisterScan(CLI::App& app) {
       ->capture_default_str();
   sub->add_option("--max-flight-time-s", args->max_flight_time_s, "Battery: longest flight, s")
       ->capture_default_str();
+  sub->add_option("--target-coverage", args->target_coverage,
+                  "Stop when this fraction of the coverable surface is covered")
+      ->capture_default_str();
+  sub->add_option("--min-coverage-gain", args->min_coverage_gain,
+                  "Stop when an iteration adds less coverage than this fraction")
+      ->capture_default_str();
+  sub->add_option("--max-features", args->max_features, "SIFT features per photo (COLMAP)")
+      ->capture_default_str();
+  sub->add_flag("--no-baseline", args->no_baseline,
+                "Skip the QGroundControl-like baseline (survey + structure scan, as many photos)");
   sub->add_option("--seed", args->seed, "Seed of the scene and the planners")
       ->capture_default_str();
   sub->add_option("--out", args->out, "Work folder (resumed when it exists)")

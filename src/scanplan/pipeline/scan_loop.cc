@@ -7,13 +7,21 @@
 #include <optional>
 #include <system_error>
 
+#include "scanplan/eval/coverage.h"
+#include "scanplan/eval/eval_json.h"
+#include "scanplan/eval/recon_metrics.h"
+#include "scanplan/flight/flight_time.h"
 #include "scanplan/geometry/raycaster.h"
 #include "scanplan/io/colmap_model.h"
 #include "scanplan/io/file_util.h"
 #include "scanplan/io/json_fields.h"
 #include "scanplan/io/mesh_io.h"
 #include "scanplan/io/mission.h"
+#include "scanplan/mission/mission_time.h"
+#include "scanplan/mission/structure_scan.h"
 #include "scanplan/mission/view_mission.h"
+#include "scanplan/pipeline/scan_report.h"
+#include "scanplan/recon/ray_free_space.h"
 #include "scanplan/recon/reconstruct.h"
 #include "scanplan/sim/fly.h"
 #include "scanplan/sim/renderer.h"
@@ -59,6 +67,10 @@ ordered_json Fingerprint(const ScanOptions& options) {
       {"clearance_m", options.clearance_m},
       {"method", options.method},
       {"max_flight_time_s", options.max_flight_time_s},
+      {"coverage_spacing_m", options.coverage_spacing_m},
+      {"recon",
+       {{"max_image_size", options.recon.max_image_size},
+        {"max_num_features", options.recon.max_num_features}}},
       {"seed", options.seed},
   };
 }
@@ -177,144 +189,498 @@ Status ScanOptions::Check() const {
     return InvalidArgumentError(fmt::format(
         "ScanOptions::max_flight_time_s = {} must be > 0 (seconds)", max_flight_time_s));
   }
+  if (!(target_coverage > 0.0 && target_coverage <= 1.0)) {
+    return InvalidArgumentError(fmt::format(
+        "ScanOptions::target_coverage = {} must be in (0, 1] (a fraction)", target_coverage));
+  }
+  if (!(min_coverage_gain >= 0.0 && min_coverage_gain < 1.0)) {
+    return InvalidArgumentError(fmt::format(
+        "ScanOptions::min_coverage_gain = {} must be in [0, 1) (a fraction)", min_coverage_gain));
+  }
+  if (!(coverage_spacing_m > 0.0) || !std::isfinite(coverage_spacing_m)) {
+    return InvalidArgumentError(fmt::format(
+        "ScanOptions::coverage_spacing_m = {} must be > 0 (metres)", coverage_spacing_m));
+  }
+  return recon.Check().WithContext("ScanOptions::recon");
+}
+
+namespace {
+
+// The structure of a scene: vertices this far above its lowest point (the
+// ground) are what the ROI must contain.
+constexpr double kStructureHeightM = 0.5;
+
+// The ROI must hold some of the scene's structure, and home's take-off
+// column (vertically up to the survey altitude) must be free.
+Status CheckSceneSetup(const ScanOptions& options, const TriangleMesh& scene,
+                       const RayCaster& caster, double survey_height_m) {
+  const Eigen::AlignedBox3d box = scene.BoundingBox();
+  bool any_inside = false;
+  for (const Eigen::Vector3d& v : scene.positions) {
+    if (v.z() > box.min().z() + kStructureHeightM && Contains(options.roi, v.head<2>())) {
+      any_inside = true;
+      break;
+    }
+  }
+  if (!any_inside) {
+    return InvalidArgumentError(fmt::format(
+        "ROI does not contain the scene: none of {}'s structure (vertices more than {:g} m above "
+        "its lowest point) is inside it; the scene spans x [{:.1f}, {:.1f}], y [{:.1f}, {:.1f}]",
+        options.scene.string(), kStructureHeightM, box.min().x(), box.max().x(), box.min().y(),
+        box.max().y()));
+  }
+  const Eigen::Vector3d& home = options.home;
+  const double climb = std::max(survey_height_m, home.z() + options.clearance_m + 1.0) - home.z();
+  // A ray from just above home upwards: the climb to the survey height.
+  constexpr double kLiftM = 0.05;
+  const RayHit hit = caster.Intersect(home, Eigen::Vector3d::UnitZ(), kLiftM, climb);
+  if (hit.hit) {
+    return InvalidArgumentError(fmt::format(
+        "home ({:.2f}, {:.2f}, {:.2f}) is under or inside the scene's geometry: {} has a surface "
+        "{:.2f} m above it, and the drone takes off vertically from home to {:.1f} m; give a "
+        "--home on open ground",
+        home.x(), home.y(), home.z(), options.scene.string(), hit.distance, home.z() + climb));
+  }
   return OkStatus();
 }
 
-StatusOr<ScanResult> RunScan(const ScanOptions& options, const fs::path& work) {
-  RETURN_IF_ERROR(options.Check());
-  ASSIGN_OR_RETURN(TriangleMesh scene_mesh, ReadMesh(options.scene));
-  std::error_code error;
-  fs::create_directories(work, error);
-  if (error)
-    return InternalError(fmt::format("{}: cannot create: {}", work.string(), error.message()));
-  RETURN_IF_ERROR(CheckOrWriteFingerprint(options, work));
-  ASSIGN_OR_RETURN(const std::unique_ptr<Renderer> renderer,
-                   Renderer::Create(std::move(scene_mesh), RenderOptions{}));
-  const bool thesis = options.method == "thesis";
+// Reads a JSON file written by this loop.
+StatusOr<ordered_json> ReadJson(const fs::path& path, std::string_view what) {
+  ASSIGN_OR_RETURN(const std::string text, ReadTextFile(path, what));
+  try {
+    return ordered_json::parse(text);
+  } catch (const ordered_json::parse_error& e) {
+    return DataLossError(fmt::format("{}: not valid JSON: {}", path.string(), e.what()));
+  }
+}
+
+// The typed figures of an iteration's report.json.
+StatusOr<ScanIteration> ParseIteration(ordered_json json, const fs::path& path) {
+  ScanIteration it;
+  const std::string source = path.string();
+  {
+    FieldReader r(json, "", source);
+    static const ordered_json kEmpty = ordered_json::object();
+    auto sub = [&](const char* key) -> const ordered_json& {
+      return r.Has(key) ? r.Child(key) : kEmpty;
+    };
+    it.iteration = static_cast<int>(r.Number("iteration"));
+    it.new_photos = static_cast<int>(r.Number("new_photos"));
+    it.total_photos = static_cast<int>(r.Number("total_photos"));
+    FieldReader flight(sub("flight"), r.Path("flight"), source);
+    it.flights = static_cast<int>(flight.Number("flights"));
+    it.length_m = flight.Number("length_m");
+    it.time_s = flight.Number("time_s");
+    it.min_clearance_m = flight.Number("min_clearance_m", 0.0);
+    FieldReader coverage(sub("coverage"), r.Path("coverage"), source);
+    it.covered_of_coverable = coverage.Number("covered_of_coverable");
+    it.single_view_of_coverable = coverage.Number("single_view_of_coverable");
+    it.seen_of_coverable = coverage.Number("seen_of_coverable");
+    FieldReader model(sub("model"), r.Path("model"), source);
+    it.points = static_cast<int64_t>(model.Number("points"));
+    it.accuracy_mean_m = model.Number("accuracy_mean_m");
+    it.accuracy_median_m = model.Number("accuracy_median_m");
+    it.completeness_5cm = model.Number("completeness_5cm");
+    it.completeness_10cm = model.Number("completeness_10cm");
+    RETURN_IF_ERROR(r.status());
+    RETURN_IF_ERROR(flight.status());
+    RETURN_IF_ERROR(coverage.status());
+    RETURN_IF_ERROR(model.status());
+  }
+  it.json = std::move(json);
+  return it;
+}
+
+// One run of the loop over a work folder: each step is a method that skips
+// itself when its output exists.
+class ScanRun {
+ public:
+  ScanRun(const ScanOptions& options, fs::path work, const Renderer& renderer,
+          double survey_height_m)
+      : options_(options),
+        work_(std::move(work)),
+        renderer_(renderer),
+        thesis_(options.method == "thesis"),
+        hover_(options.home + Eigen::Vector3d(0, 0, options.clearance_m + 1.0)),
+        survey_height_m_(survey_height_m) {}
+
+  StatusOr<ScanResult> Run();
+
+ private:
+  fs::path Dir(int it) const { return IterationDir(work_, it); }
+  // Records a step's time (0 when resumed) and calls the after_step hook.
+  Status Step(int it, const char* name, bool resumed);
+
+  Status Survey();
+  // False in *any_views when view planning found nothing to photograph.
+  Status Views(int it, bool* any_views);
+  Status Plan(int it);
+  Status Fly(int it);
+  // Coverage, reconstruction and figures of the photos `poses` in `dir`
+  // (an iteration's folder or a baseline's).
+  Status Evaluate(int it, const fs::path& dir, const ColmapModel& poses);
+  Status Recon(int it, const fs::path& dir, const ColmapModel& poses, const fs::path& photos,
+               const fs::path& database);
+  StatusOr<ScanIteration> Report(int it, const fs::path& dir, const ColmapModel& poses,
+                                 int new_photos);
+  // The QGroundControl-like capture with as many photos (baseline_qgc/).
+  Status BaselineQgc();
+
+  const ScanOptions& options_;
+  const fs::path work_;
+  const Renderer& renderer_;
+  const bool thesis_;
   // The drone takes off from home and climbs to a hover above it: plans and
   // flights start there.
-  const Eigen::Vector3d hover = options.home + Eigen::Vector3d(0, 0, options.clearance_m + 1.0);
-  const fs::path photos = work / "photos";
+  const Eigen::Vector3d hover_;
+  const double survey_height_m_;  // ENU z of the survey's flight lines
+  ScanResult result_;
+  ordered_json step_times_;  // times.json: "NN/step" -> seconds
+  ColmapModel all_poses_;
+  Timer timer_;
+};
 
-  ScanResult result;
-  ColmapModel all_poses;
-  Timer timer;
-  auto step = [&](int iteration, const char* name, bool resumed) {
-    result.times.push_back({.iteration = iteration,
-                            .step = name,
-                            .seconds = resumed ? 0.0 : timer.ElapsedSeconds(),
-                            .resumed = resumed});
-    timer.Restart();
-  };
-  result.stopped = "max iterations";
-  for (int it = 0; it <= options.max_iterations; ++it) {
-    const fs::path dir = IterationDir(work, it);
-    const fs::path mission_path = dir / "mission.json";
-    timer.Restart();
-    // ---- The mission: the survey, or views on the last model and the flight through them.
+Status ScanRun::Step(int it, const char* name, bool resumed) {
+  // Step times persist in times.json, so a resumed run still reports the
+  // seconds its earlier run spent.
+  const fs::path path = work_ / "times.json";
+  if (step_times_.is_null()) {
+    step_times_ = ordered_json::object();
+    if (fs::exists(path)) {
+      ASSIGN_OR_RETURN(step_times_, ReadJson(path, "step times"));
+    }
+  }
+  const std::string key = fmt::format("{:02d}/{}", it, name);
+  double seconds = timer_.ElapsedSeconds();
+  if (resumed) {
+    seconds = step_times_.contains(key) && step_times_.at(key).is_number()
+                  ? step_times_.at(key).get<double>()
+                  : 0.0;
+  } else {
+    step_times_[key] = seconds;
+    RETURN_IF_ERROR(WriteFileAtomically(path, step_times_.dump(2) + "\n"));
+  }
+  result_.times.push_back({.iteration = it, .step = name, .seconds = seconds, .resumed = resumed});
+  if (!resumed && options_.after_step) RETURN_IF_ERROR(options_.after_step(it, name));
+  timer_.Restart();
+  return OkStatus();
+}
+
+Status ScanRun::Survey() {
+  const fs::path path = Dir(0) / "mission.json";
+  const bool done = fs::exists(path);
+  if (!done) {
+    ASSIGN_OR_RETURN(Mission survey,
+                     PlanSurvey(options_.roi, options_.camera, hover_, options_.survey));
+    RETURN_IF_ERROR(WriteMission(survey, path));
+  }
+  return Step(0, "survey", done);
+}
+
+Status ScanRun::Views(int it, bool* any_views) {
+  const fs::path previous = Dir(it - 1) / "recon";
+  const fs::path path = Dir(it) / "views.json";
+  const bool done = fs::exists(path);
+  if (!done) {
+    ASSIGN_OR_RETURN(auto preview, ReadMeshOrPointCloud(previous / "preview_mesh.ply",
+                                                        MeshReadOptions{.skip_textures = true}));
+    ASSIGN_OR_RETURN(const ColmapModel model, ReadColmapModel(previous / "sparse"));
+    std::vector<ObservingCamera> observed;
+    for (const auto& [id, image] : model.images) {
+      observed.push_back(
+          {.camera = *model.FindCamera(image.camera_id), .cam_from_world = image.cam_from_world});
+    }
+    const PlanViewsOptions view_options{
+        .target_gsd_m_per_px = options_.target_gsd_m_per_px,
+        .roi = options_.roi,
+        .home = hover_,
+        .cones = {.clearance_m = options_.clearance_m},
+        .selection = {
+            .method = thesis_ ? ViewSelectionMethod::kThesis : ViewSelectionMethod::kCoverage,
+            .seed = options_.seed + static_cast<uint64_t>(it)}};
+    ASSIGN_OR_RETURN(PlanViewsResult views,
+                     PlanViews(preview, observed, options_.camera, view_options));
+    RETURN_IF_ERROR(WriteViewPlan(views.plan, path));
+  }
+  RETURN_IF_ERROR(Step(it, "views", done));
+  ASSIGN_OR_RETURN(const ViewPlan plan, ReadViewPlan(path));
+  *any_views = !plan.views.empty();
+  return OkStatus();
+}
+
+Status ScanRun::Plan(int it) {
+  const fs::path previous = Dir(it - 1) / "recon";
+  const fs::path path = Dir(it) / "mission.json";
+  const bool done = fs::exists(path);
+  if (!done) {
+    ASSIGN_OR_RETURN(const ViewPlan plan, ReadViewPlan(Dir(it) / "views.json"));
+    ASSIGN_OR_RETURN(const TriangleMesh preview, ReadMesh(previous / "preview_mesh.ply",
+                                                          MeshReadOptions{.skip_textures = true}));
+    ASSIGN_OR_RETURN(const std::unique_ptr<RayCaster> caster, RayCaster::Build(preview));
+    const FlightRegion region{
+        .roi = FlightRoi(options_.roi, hover_, 2.0 * options_.clearance_m + 5.0),
+        // Planning knows only the preview, not the ground truth.
+        .z_min_m = std::min(preview.BoundingBox().min().z(), options_.home.z()),
+        .z_max_m = 120.0};
+    // Where the drone may go: space the photos saw through (recon/
+    // ray_free_space.h: a wall the preview mesh lacks still blocked every
+    // line of sight), the survey's altitude and above (the survey's own
+    // assumption), and the column over home the survey climbed (its checked
+    // clearance: 1 m).
+    ASSIGN_OR_RETURN(const ColmapModel model, ReadColmapModel(previous / "sparse"));
+    Eigen::AlignedBox3d bounds;
+    for (const Eigen::Vector2d& v : region.roi.vertices) {
+      bounds.extend(Eigen::Vector3d(v.x(), v.y(), region.z_min_m));
+      bounds.extend(Eigen::Vector3d(v.x(), v.y(), survey_height_m_));
+    }
+    ASSIGN_OR_RETURN(const RayFreeSpace free_space, RayFreeSpace::Build(model, bounds));
+    const Eigen::Vector3d home = options_.home;
+    const double survey_height = survey_height_m_;
+    const KnownFreePredicate known_free = [&free_space, home,
+                                           survey_height](const Eigen::Vector3d& p) {
+      if (p.z() >= survey_height) return true;
+      if (p.z() >= home.z() && (p - home).head<2>().norm() <= 1.0) return true;
+      return free_space.IsKnownFree(p);
+    };
+    ViewMissionOptions mission_options;
+    mission_options.method = thesis_ ? FlightPlanMethod::kThesis : FlightPlanMethod::kDefault;
+    mission_options.zone.clearance_m = options_.clearance_m;
+    mission_options.region = region;
+    mission_options.tour.seed = options_.seed;
+    mission_options.tour.time_limit_s = 10.0;  // a cap: the round limit decides
+    mission_options.max_flight_time_s = options_.max_flight_time_s;
+    ASSIGN_OR_RETURN(ViewMissionResult planned,
+                     PlanViewMission(*caster, plan, hover_, mission_options, known_free));
+    RETURN_IF_ERROR(WriteMission(planned.mission, path));
+  }
+  return Step(it, "plan", done);
+}
+
+Status ScanRun::Fly(int it) {
+  const fs::path mission_path = Dir(it) / "mission.json";
+  ASSIGN_OR_RETURN(const Mission mission, ReadMission(mission_path));
+  const fs::path flight_dir = Dir(it) / "flight";
+  const bool done =
+      fs::exists(flight_dir / "sparse") && fs::exists(flight_dir / "flight_report.json");
+  if (!done) {
+    FlyOptions fly_options;
+    fly_options.check = FlightCheckOptions{.drone_radius_m = 0.5, .margin_m = 0.5};
+    fly_options.name_prefix = fmt::format("i{:02d}_", it);
+    fly_options.scene_name = options_.scene.string();
+    fly_options.mission_name = mission_path.string();
+    ASSIGN_OR_RETURN(const FlyResult flown,
+                     FlyMission(mission, renderer_, flight_dir, fly_options));
+    RETURN_IF_ERROR(FlightViolationError(flown.check, flight_dir / "flight_report.json"));
+  }
+  RETURN_IF_ERROR(Step(it, "fly", done));
+  ASSIGN_OR_RETURN(const ColmapModel flight_poses, ReadColmapModel(flight_dir / "sparse"));
+  RETURN_IF_ERROR(CollectPhotos(flight_dir, flight_poses, work_ / "photos"));
+  RETURN_IF_ERROR(AppendPoses(flight_poses, all_poses_));
+  result_.photos = static_cast<int>(all_poses_.images.size());
+  return OkStatus();
+}
+
+Status ScanRun::Evaluate(int it, const fs::path& dir, const ColmapModel& poses) {
+  const fs::path path = dir / "eval.json";
+  const bool done = fs::exists(path);
+  if (!done) {
+    const CoverageOptions coverage_options{
+        .target_gsd_m_per_px = options_.target_gsd_m_per_px,
+        .sampling = {.density_per_m2 =
+                         1.0 / (options_.coverage_spacing_m * options_.coverage_spacing_m),
+                     .seed = options_.seed},
+        .clearance_m = options_.clearance_m};
+    ASSIGN_OR_RETURN(const std::vector<CoverageView> views, CoverageViewsFromModel(poses));
+    ASSIGN_OR_RETURN(
+        const CoverageResult coverage,
+        ComputeCoverage(renderer_.scene(), renderer_.ray_caster(), views, coverage_options));
+    ordered_json json = CoverageJson(coverage, coverage_options);
+    json["views"] = views.size();
+    RETURN_IF_ERROR(WriteFileAtomically(path, json.dump(2) + "\n"));
+  }
+  return Step(it, "eval", done);
+}
+
+Status ScanRun::Recon(int it, const fs::path& dir, const ColmapModel& poses, const fs::path& photos,
+                      const fs::path& database) {
+  const fs::path poses_dir = dir / "poses";
+  const fs::path recon_dir = dir / "recon";
+  const bool done = fs::exists(recon_dir / "report.json");
+  if (!done) {
+    RETURN_IF_ERROR(WriteColmapModel(poses, poses_dir, ColmapFormat::kText));
+    const ReconInput input{.images_dir = photos,
+                           .poses_model = poses_dir,
+                           .database = database,
+                           .out_dir = recon_dir,
+                           .truth_mesh = options_.scene};
+    ASSIGN_OR_RETURN(const ReconResult recon, Reconstruct(input, options_.recon));
+    LogInfo("scan: {}: {} photos, {} points", dir.filename().string(), poses.images.size(),
+            recon.model.points3d.size());
+  }
+  return Step(it, "recon", done);
+}
+
+StatusOr<ScanIteration> ScanRun::Report(int it, const fs::path& dir, const ColmapModel& poses,
+                                        int new_photos) {
+  const fs::path path = dir / "report.json";
+  if (!fs::exists(path)) {
+    ASSIGN_OR_RETURN(const Mission mission, ReadMission(dir / "mission.json"));
+    ASSIGN_OR_RETURN(const FlightTimeModel time_model, FlightTimeModel::Create());
+    const MissionTime time = EstimateMissionTime(mission, time_model);
+    ASSIGN_OR_RETURN(const ordered_json flown,
+                     ReadJson(dir / "flight" / "flight_report.json", "flight report"));
+    ASSIGN_OR_RETURN(const ordered_json coverage, ReadJson(dir / "eval.json", "coverage"));
+    // The model against the ground truth: the sparse points' accuracy and
+    // the preview mesh's completeness, on samples every 0.2 m.
+    const ReconMetricsOptions metrics_options{
+        .thresholds_m = {0.05, 0.1, 0.2},
+        .sampling = {.density_per_m2 = 25.0, .seed = options_.seed}};
+    ASSIGN_OR_RETURN(const ColmapModel model, ReadColmapModel(dir / "recon" / "sparse"));
+    ASSIGN_OR_RETURN(
+        const ReconMetrics points,
+        EvaluatePoints(renderer_.scene(), ModelPointPositions(model), metrics_options));
+    ASSIGN_OR_RETURN(const TriangleMesh preview, ReadMesh(dir / "recon" / "preview_mesh.ply",
+                                                          MeshReadOptions{.skip_textures = true}));
+    ASSIGN_OR_RETURN(const ReconMetrics surface,
+                     EvaluateMesh(renderer_.scene(), preview, metrics_options));
+    const ordered_json json = {
+        {"format", "scanplan-scan-iteration"},
+        {"version", 1},
+        {"iteration", it},
+        {"new_photos", new_photos},
+        {"total_photos", poses.images.size()},
+        {"flight",
+         {{"flights", mission.flights.size()},
+          {"waypoints", mission.NumWaypoints()},
+          {"length_m", time.length_m},
+          {"time_s", time.total_s},
+          {"min_clearance_m", flown.value("min_clearance_m", ordered_json(nullptr))},
+          {"required_clearance_m", flown.value("required_clearance_m", 0.0)}}},
+        {"coverage", coverage},
+        {"model",
+         {{"points", points.num_reconstruction_points},
+          {"accuracy_mean_m", points.accuracy_m.mean},
+          {"accuracy_median_m", points.accuracy_m.median},
+          {"accuracy_p90_m", points.accuracy_m.p90},
+          {"accuracy_stddev_m", points.accuracy_m.stddev},
+          {"completeness_5cm", surface.completeness[0]},
+          {"completeness_10cm", surface.completeness[1]},
+          {"completeness_20cm", surface.completeness[2]},
+          {"points_metrics", ReconMetricsJson(points)},
+          {"preview_mesh_metrics", ReconMetricsJson(surface)}}},
+    };
+    RETURN_IF_ERROR(WriteFileAtomically(path, json.dump(2) + "\n"));
+  }
+  ASSIGN_OR_RETURN(ordered_json json, ReadJson(path, "iteration report"));
+  return ParseIteration(std::move(json), path);
+}
+
+StatusOr<ScanResult> ScanRun::Run() {
+  result_.stopped = "max iterations";
+  for (int it = 0; it <= options_.max_iterations; ++it) {
+    timer_.Restart();
     if (it == 0) {
-      const bool done = fs::exists(mission_path);
-      if (!done) {
-        ASSIGN_OR_RETURN(Mission survey,
-                         PlanSurvey(options.roi, options.camera, hover, options.survey));
-        RETURN_IF_ERROR(WriteMission(survey, mission_path));
-      }
-      step(it, "survey", done);
+      RETURN_IF_ERROR(Survey());
     } else {
-      const fs::path previous = IterationDir(work, it - 1) / "recon";
-      const fs::path views_path = dir / "views.json";
-      bool done = fs::exists(views_path);
-      if (!done) {
-        ASSIGN_OR_RETURN(auto preview,
-                         ReadMeshOrPointCloud(previous / "preview_mesh.ply",
-                                              MeshReadOptions{.skip_textures = true}));
-        ASSIGN_OR_RETURN(const ColmapModel model, ReadColmapModel(previous / "sparse"));
-        std::vector<ObservingCamera> observed;
-        for (const auto& [id, image] : model.images) {
-          observed.push_back({.camera = *model.FindCamera(image.camera_id),
-                              .cam_from_world = image.cam_from_world});
-        }
-        PlanViewsOptions view_options{
-            .target_gsd_m_per_px = options.target_gsd_m_per_px,
-            .roi = options.roi,
-            .home = hover,
-            .cones = {.clearance_m = options.clearance_m},
-            .selection = {
-                .method = thesis ? ViewSelectionMethod::kThesis : ViewSelectionMethod::kCoverage,
-                .seed = options.seed + static_cast<uint64_t>(it)}};
-        ASSIGN_OR_RETURN(PlanViewsResult views,
-                         PlanViews(preview, observed, options.camera, view_options));
-        RETURN_IF_ERROR(WriteViewPlan(views.plan, views_path));
-      }
-      step(it, "views", done);
-      ASSIGN_OR_RETURN(const ViewPlan plan, ReadViewPlan(views_path));
-      if (plan.views.empty()) {
-        result.stopped = "no views";
+      bool any_views = false;
+      RETURN_IF_ERROR(Views(it, &any_views));
+      if (!any_views) {
+        result_.stopped = "no views";
         break;
       }
-      done = fs::exists(mission_path);
-      if (!done) {
-        ASSIGN_OR_RETURN(
-            const TriangleMesh preview,
-            ReadMesh(previous / "preview_mesh.ply", MeshReadOptions{.skip_textures = true}));
-        ASSIGN_OR_RETURN(const std::unique_ptr<RayCaster> caster, RayCaster::Build(preview));
-        ViewMissionOptions mission_options;
-        mission_options.method = thesis ? FlightPlanMethod::kThesis : FlightPlanMethod::kDefault;
-        mission_options.zone.clearance_m = options.clearance_m;
-        mission_options.region =
-            FlightRegion{.roi = FlightRoi(options.roi, hover, 2.0 * options.clearance_m + 5.0),
-                         // Planning knows only the preview, not the ground truth.
-                         .z_min_m = std::min(preview.BoundingBox().min().z(), options.home.z()),
-                         .z_max_m = 120.0};
-        mission_options.tour.seed = options.seed;
-        mission_options.tour.time_limit_s = 10.0;  // a cap: the round limit decides
-        mission_options.max_flight_time_s = options.max_flight_time_s;
-        ASSIGN_OR_RETURN(ViewMissionResult planned,
-                         PlanViewMission(*caster, plan, hover, mission_options));
-        RETURN_IF_ERROR(WriteMission(planned.mission, mission_path));
-      }
-      step(it, "plan", done);
+      RETURN_IF_ERROR(Plan(it));
     }
-
-    // ---- Fly it in the simulator against the ground truth.
-    ASSIGN_OR_RETURN(const Mission mission, ReadMission(mission_path));
-    const fs::path flight_dir = dir / "flight";
-    bool done = fs::exists(flight_dir / "sparse") && fs::exists(flight_dir / "flight_report.json");
-    if (!done) {
-      FlyOptions fly_options;
-      fly_options.check = FlightCheckOptions{.drone_radius_m = 0.5, .margin_m = 0.5};
-      fly_options.name_prefix = fmt::format("i{:02d}_", it);
-      fly_options.scene_name = options.scene.string();
-      fly_options.mission_name = mission_path.string();
-      ASSIGN_OR_RETURN(const FlyResult flown,
-                       FlyMission(mission, *renderer, flight_dir, fly_options));
-      RETURN_IF_ERROR(FlightViolationError(flown.check, flight_dir / "flight_report.json"));
+    RETURN_IF_ERROR(Fly(it));
+    RETURN_IF_ERROR(Evaluate(it, Dir(it), all_poses_));
+    RETURN_IF_ERROR(Recon(it, Dir(it), all_poses_, work_ / "photos", work_ / "database.db"));
+    const int previous = it == 0 ? 0 : result_.per_iteration.back().total_photos;
+    ASSIGN_OR_RETURN(ScanIteration report,
+                     Report(it, Dir(it), all_poses_, result_.photos - previous));
+    result_.per_iteration.push_back(std::move(report));
+    result_.iterations = it;
+    const double coverage = result_.per_iteration.back().covered_of_coverable;
+    if (coverage >= options_.target_coverage) {
+      result_.stopped = "target coverage met";
+      break;
     }
-    step(it, "fly", done);
-    ASSIGN_OR_RETURN(const ColmapModel flight_poses, ReadColmapModel(flight_dir / "sparse"));
-    RETURN_IF_ERROR(CollectPhotos(flight_dir, flight_poses, photos));
-    RETURN_IF_ERROR(AppendPoses(flight_poses, all_poses));
-    result.photos = static_cast<int>(all_poses.images.size());
-
-    // ---- Reconstruct every photo so far.
-    const fs::path poses_dir = dir / "poses";
-    const fs::path recon_dir = dir / "recon";
-    done = fs::exists(recon_dir / "report.json");
-    if (!done) {
-      RETURN_IF_ERROR(WriteColmapModel(all_poses, poses_dir, ColmapFormat::kText));
-      const ReconInput input{.images_dir = photos,
-                             .poses_model = poses_dir,
-                             .database = work / "database.db",
-                             .out_dir = recon_dir,
-                             .truth_mesh = options.scene};
-      ASSIGN_OR_RETURN(const ReconResult recon, Reconstruct(input, ReconOptions{}));
-      LogInfo("scan: iteration {}: {} photos, {} points", it, all_poses.images.size(),
-              recon.model.points3d.size());
+    if (it > 0 && coverage - result_.per_iteration[it - 1].covered_of_coverable <
+                      options_.min_coverage_gain) {
+      result_.stopped = "coverage stopped improving";
+      break;
     }
-    step(it, "recon", done);
-    result.iterations = it;
   }
+  if (options_.baseline_qgc) RETURN_IF_ERROR(BaselineQgc());
+  return result_;
+}
 
+Status ScanRun::BaselineQgc() {
+  // What a QGroundControl user would fly instead: the same survey, then a
+  // Structure Scan (rings around the structure's footprint at the distance
+  // of the target GSD, camera level, bottom to top) with the photos the loop
+  // took after its survey.
+  const fs::path dir = work_ / "baseline_qgc";
+  const int survey_photos = result_.per_iteration.front().total_photos;
+  const int budget = result_.photos - survey_photos;
+  if (budget < 2) return OkStatus();  // the loop stopped after the survey: nothing to compare
+  const fs::path mission_path = dir / "mission.json";
+  const bool planned = fs::exists(mission_path);
+  if (!planned) {
+    // The footprint and heights from the survey's model, as a user would
+    // draw them on the map.
+    ASSIGN_OR_RETURN(const TriangleMesh preview, ReadMesh(Dir(0) / "recon" / "preview_mesh.ply",
+                                                          MeshReadOptions{.skip_textures = true}));
+    const double ground = options_.home.z();
+    ASSIGN_OR_RETURN(const Polygon2d footprint,
+                     StructureFootprint(preview, options_.roi, ground, 1.0));
+    double top = ground;
+    for (const Eigen::Vector3d& p : preview.positions) {
+      if (Contains(footprint, p.head<2>()) || Contains(options_.roi, p.head<2>())) {
+        top = std::max(top, p.z());
+      }
+    }
+    const double bottom = hover_.z();
+    StructureScanOptions scan{.gsd_m_per_px = options_.target_gsd_m_per_px,
+                              .bottom_height_m = bottom,
+                              .top_height_m = std::clamp(top, bottom, survey_height_m_),
+                              .target_photos = budget,
+                              .transit_height_m = survey_height_m_};
+    ASSIGN_OR_RETURN(Mission mission, PlanStructureScan(footprint, options_.camera, hover_, scan));
+    RETURN_IF_ERROR(WriteMission(mission, mission_path));
+  }
+  RETURN_IF_ERROR(Step(-1, "plan", planned));
+  ASSIGN_OR_RETURN(const Mission mission, ReadMission(mission_path));
+  const fs::path flight_dir = dir / "flight";
+  const bool flown =
+      fs::exists(flight_dir / "sparse") && fs::exists(flight_dir / "flight_report.json");
+  if (!flown) {
+    FlyOptions fly_options;
+    fly_options.check = FlightCheckOptions{.drone_radius_m = 0.5, .margin_m = 0.5};
+    // The baseline is measured, not trusted: a ring too near something is
+    // reported (min_clearance_m), not refused.
+    fly_options.allow_collisions = true;
+    fly_options.name_prefix = "qgc_";
+    fly_options.scene_name = options_.scene.string();
+    fly_options.mission_name = mission_path.string();
+    RETURN_IF_ERROR(FlyMission(mission, renderer_, flight_dir, fly_options).status());
+  }
+  RETURN_IF_ERROR(Step(-1, "fly", flown));
+  // Its photos: the survey's and the rings'.
+  ASSIGN_OR_RETURN(const ColmapModel survey_poses, ReadColmapModel(Dir(0) / "flight" / "sparse"));
+  ASSIGN_OR_RETURN(const ColmapModel ring_poses, ReadColmapModel(flight_dir / "sparse"));
+  RETURN_IF_ERROR(CollectPhotos(Dir(0) / "flight", survey_poses, dir / "photos"));
+  RETURN_IF_ERROR(CollectPhotos(flight_dir, ring_poses, dir / "photos"));
+  ColmapModel poses;
+  RETURN_IF_ERROR(AppendPoses(survey_poses, poses));
+  RETURN_IF_ERROR(AppendPoses(ring_poses, poses));
+  RETURN_IF_ERROR(Evaluate(-1, dir, poses));
+  RETURN_IF_ERROR(Recon(-1, dir, poses, dir / "photos", dir / "database.db"));
+  ASSIGN_OR_RETURN(ScanIteration report,
+                   Report(-1, dir, poses, static_cast<int>(ring_poses.images.size())));
+  result_.baseline_qgc = std::move(report);
+  return OkStatus();
+}
+
+ordered_json ResultJson(const ScanResult& result) {
   ordered_json times = ordered_json::array();
   for (const ScanStepTime& t : result.times) {
     times.push_back({{"iteration", t.iteration},
@@ -322,10 +688,41 @@ StatusOr<ScanResult> RunScan(const ScanOptions& options, const fs::path& work) {
                      {"seconds", t.seconds},
                      {"resumed", t.resumed}});
   }
-  const ordered_json report = {{"format", "scanplan-scan-report"}, {"version", 1},
-                               {"iterations", result.iterations},  {"photos", result.photos},
-                               {"stopped", result.stopped},        {"times", times}};
-  RETURN_IF_ERROR(WriteFileAtomically(work / "report.json", report.dump(2) + "\n"));
+  ordered_json iterations = ordered_json::array();
+  for (const ScanIteration& it : result.per_iteration) iterations.push_back(it.json);
+  return ordered_json{
+      {"format", "scanplan-scan-report"},
+      {"version", 2},
+      {"iterations", result.iterations},
+      {"photos", result.photos},
+      {"stopped", result.stopped},
+      {"per_iteration", iterations},
+      {"baseline_qgc", result.baseline_qgc ? result.baseline_qgc->json : ordered_json(nullptr)},
+      {"times", times}};
+}
+
+}  // namespace
+
+StatusOr<ScanResult> RunScan(const ScanOptions& options, const fs::path& work) {
+  RETURN_IF_ERROR(options.Check());
+  ASSIGN_OR_RETURN(TriangleMesh scene_mesh, ReadMesh(options.scene));
+  ASSIGN_OR_RETURN(const std::unique_ptr<Renderer> renderer,
+                   Renderer::Create(std::move(scene_mesh), RenderOptions{}));
+  const double survey_height =
+      options.survey.ground_height_m +
+      (options.survey.altitude_m ? *options.survey.altitude_m
+                                 : options.camera.DistanceForGsd(*options.survey.gsd_m_per_px));
+  RETURN_IF_ERROR(
+      CheckSceneSetup(options, renderer->scene(), renderer->ray_caster(), survey_height));
+  std::error_code error;
+  fs::create_directories(work, error);
+  if (error)
+    return InternalError(fmt::format("{}: cannot create: {}", work.string(), error.message()));
+  RETURN_IF_ERROR(CheckOrWriteFingerprint(options, work));
+  ScanRun run(options, work, *renderer, survey_height);
+  ASSIGN_OR_RETURN(ScanResult result, run.Run());
+  RETURN_IF_ERROR(WriteFileAtomically(work / "report.json", ResultJson(result).dump(2) + "\n"));
+  if (options.write_report) RETURN_IF_ERROR(WriteScanReport(options, result, work, *renderer));
   return result;
 }
 

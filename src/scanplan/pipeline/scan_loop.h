@@ -14,8 +14,22 @@
 //   iter_NN/flight/           flight_report.json, images/, sparse/ (true poses)
 //   iter_NN/poses/            true poses of every photo so far (COLMAP TXT)
 //   iter_NN/recon/            sparse/, preview_mesh.ply, free_space.ply, report.json
-//   iter_NN/report.json       the iteration's figures and seconds per step
+//   iter_NN/eval.json         coverage of the ground truth by every photo so far
+//   iter_NN/report.json       the iteration's figures (flight, coverage, model)
+//   times.json                seconds of every completed step
 //   report.json               every iteration, and the table of times
+//   baseline_qgc/             with baseline_qgc: the survey's photos plus a
+//                             QGroundControl-like Structure Scan with as many
+//                             photos as the loop took; same layout and figures
+//   report.md, figures/       the report: tables and rendered figures
+//
+// Stopping. After each iteration's reconstruction the loop stops when the
+// simulator's coverage of the ground truth (eval/coverage.h, at the target
+// GSD) reaches target_coverage, when it grew by less than
+// min_coverage_gain since the previous iteration, when view planning finds
+// nothing left to photograph, or after max_iterations. The coverage tests
+// use the ground truth, which only the simulator has; on a real site the
+// last two rules remain.
 // Every file is written atomically and each step is skipped when its output
 // exists, so a run killed at any point resumes from the last completed step
 // with the same command. A folder started with other options or another
@@ -23,12 +37,17 @@
 
 #include <Eigen/Core>
 #include <filesystem>
+#include <functional>
+#include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "scanplan/geometry/camera.h"
 #include "scanplan/geometry/polygon.h"
 #include "scanplan/mission/survey.h"
+#include "scanplan/recon/reconstruct.h"
 #include "scanplan/util/status.h"
 
 namespace scanplan {
@@ -54,7 +73,27 @@ struct ScanOptions {
   std::string method = "default";
   // Longest flight one battery allows, s.
   double max_flight_time_s = 1200.0;
+  // Stop once this fraction of the coverable surface is covered, (0, 1].
+  double target_coverage = 0.95;
+  // Stop when an iteration adds less than this fraction of coverage, [0, 1).
+  double min_coverage_gain = 0.005;
+  // Spacing of the ground-truth samples of the coverage figure, metres, > 0
+  // (0.25: the castle's 45,000 m^2 are 724,000 samples, 2-3 s).
+  double coverage_spacing_m = 0.25;
+  // COLMAP's settings for every reconstruction (feature count, image size).
+  ReconOptions recon;
+  // After the loop, fly the QGroundControl-like baseline with as many
+  // photos (the survey plus a Structure Scan, mission/structure_scan.h) in
+  // baseline_qgc/, and measure it the same way.
+  bool baseline_qgc = false;
+  // Write report.md and its figures (pipeline/scan_report.h) at the end.
+  bool write_report = true;
   uint64_t seed = 1;
+  // Called after each step that ran (not after resumed ones) with the
+  // iteration and the step's name; a non-OK status stops the run there and
+  // is returned, as if the process had been killed (tests of resume). Not
+  // part of the work folder's fingerprint.
+  std::function<Status(int iteration, std::string_view step)> after_step;
 
   // OK, or INVALID_ARGUMENT naming "ScanOptions::field = value".
   Status Check() const;
@@ -62,21 +101,51 @@ struct ScanOptions {
 
 struct ScanStepTime {
   int iteration = 0;
-  std::string step;  // survey, views, plan, fly, recon
-  double seconds = 0.0;
-  bool resumed = false;  // done by an earlier run, not timed now
+  std::string step;      // survey, views, plan, fly, recon
+  double seconds = 0.0;  // as measured when the step ran (times.json)
+  bool resumed = false;  // done by an earlier run
+};
+
+// One iteration's figures (iter_NN/report.json).
+struct ScanIteration {
+  int iteration = 0;
+  int new_photos = 0;     // this iteration's flight
+  int total_photos = 0;   // every photo so far
+  int flights = 0;        // batteries of this iteration's mission
+  double length_m = 0.0;  // this iteration's path, home to home
+  double time_s = 0.0;    // its estimated time (mission/mission_time.h)
+  // Least distance of this iteration's path from the ground truth, m.
+  double min_clearance_m = 0.0;
+  // Coverage of the ground truth by every photo so far (eval/coverage.h).
+  double covered_of_coverable = 0.0;
+  double single_view_of_coverable = 0.0;
+  double seen_of_coverable = 0.0;
+  // The reconstruction of every photo so far against the ground truth:
+  // sparse points' accuracy, preview mesh's completeness at 5 and 10 cm.
+  int64_t points = 0;
+  double accuracy_mean_m = 0.0;
+  double accuracy_median_m = 0.0;
+  double completeness_5cm = 0.0;
+  double completeness_10cm = 0.0;
+  nlohmann::ordered_json json;  // the whole file
 };
 
 struct ScanResult {
   int iterations = 0;  // after the survey
   int photos = 0;
   std::vector<ScanStepTime> times;
-  // Why the loop stopped: "no views", "max iterations".
+  std::vector<ScanIteration> per_iteration;  // 0 = the survey
+  // The QGroundControl-like capture (iteration -1), when flown.
+  std::optional<ScanIteration> baseline_qgc;
+  // Why the loop stopped: "target coverage met", "coverage stopped
+  // improving", "no views", "max iterations".
   std::string stopped;
 };
 
 // Runs (or resumes) the loop in `work_dir`. Errors: options.Check(); a
-// scene that does not load; a work folder started with other options
+// scene that does not load; an ROI with none of the scene's structure in it
+// or a home under or inside geometry (INVALID_ARGUMENT; both checked before
+// anything is written); a work folder started with other options
 // (FAILED_PRECONDITION naming scan.json; nothing in it is touched); any
 // step's own error (a flight that violates the clearance against the ground
 // truth is FAILED_PRECONDITION naming its report).

@@ -79,5 +79,28 @@ TEST_F(ScanLoopTest, RefusesAWorkFolderStartedWithOtherOptions) {
   EXPECT_FALSE(fs::exists(work / "iter_00"));
 }
 
+TEST_F(ScanLoopTest, AnRoiWithoutTheSceneIsRefusedBeforeAnythingIsWritten) {
+  ScanOptions options = BoxScan(dir_ / "box.ply");
+  options.roi = Polygon2d::Rectangle(500, 500, 600, 600);
+  options.home = Eigen::Vector3d(550, 550, 0);
+  const StatusOr<ScanResult> result = RunScan(options, dir_ / "work");
+  EXPECT_EQ(result.status().code(), StatusCode::kInvalidArgument);
+  EXPECT_THAT(result.status().message(), HasSubstr("ROI does not contain the scene"));
+  EXPECT_THAT(result.status().message(), HasSubstr("x [0.0, 10.0]"));
+  EXPECT_FALSE(fs::exists(dir_ / "work"));
+}
+
+TEST_F(ScanLoopTest, AHomeUnderOrInsideGeometryIsRefused) {
+  // Home on the box's bottom face, inside it: the climb meets its top at
+  // z = 10, 9.95 m above the ray's start 5 cm over home.
+  ScanOptions options = BoxScan(dir_ / "box.ply");
+  options.home = Eigen::Vector3d(5, 5, 0);
+  StatusOr<ScanResult> result = RunScan(options, dir_ / "work");
+  EXPECT_EQ(result.status().code(), StatusCode::kInvalidArgument);
+  EXPECT_THAT(result.status().message(), HasSubstr("home (5.00, 5.00, 0.00) is under or inside"));
+  EXPECT_THAT(result.status().message(), HasSubstr("10.00 m above it"));
+  EXPECT_FALSE(fs::exists(dir_ / "work"));
+}
+
 }  // namespace
 }  // namespace scanplan

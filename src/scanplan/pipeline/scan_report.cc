@@ -1,0 +1,292 @@
+#include "scanplan/pipeline/scan_report.h"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <limits>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "scanplan/eval/coverage.h"
+#include "scanplan/eval/figures.h"
+#include "scanplan/io/colmap_model.h"
+#include "scanplan/io/file_util.h"
+#include "scanplan/io/image_io.h"
+#include "scanplan/io/mission.h"
+
+namespace scanplan {
+namespace {
+
+namespace fs = std::filesystem;
+
+fs::path IterationDir(const fs::path& work, int iteration) {
+  return work / fmt::format("iter_{:02d}", iteration);
+}
+
+// Distinct colours for the iterations' flights (display RGB).
+Eigen::Vector3f IterationColor(int iteration) {
+  static const Eigen::Vector3f kColors[] = {{0.10f, 0.45f, 0.85f}, {0.90f, 0.35f, 0.05f},
+                                            {0.60f, 0.10f, 0.75f}, {0.05f, 0.65f, 0.55f},
+                                            {0.85f, 0.10f, 0.35f}, {0.45f, 0.45f, 0.05f}};
+  return kColors[iteration % 6];
+}
+
+// The part of the scene the report frames: the ROI's rectangle over the
+// height of the scene's vertices inside it.
+Eigen::AlignedBox3d SceneBox(const TriangleMesh& scene, const Polygon2d& roi) {
+  Eigen::AlignedBox3d box;
+  for (const Eigen::Vector3d& p : scene.positions) {
+    if (Contains(roi, p.head<2>())) box.extend(p);
+  }
+  if (box.isEmpty()) box = scene.BoundingBox();
+  return box;
+}
+
+StatusOr<CoverageResult> CoverageOf(const ScanOptions& options, const Renderer& renderer,
+                                    const fs::path& poses) {
+  ASSIGN_OR_RETURN(const ColmapModel model, ReadColmapModel(poses));
+  ASSIGN_OR_RETURN(const std::vector<CoverageView> views, CoverageViewsFromModel(model));
+  const CoverageOptions coverage_options{
+      .target_gsd_m_per_px = options.target_gsd_m_per_px,
+      .sampling = {.density_per_m2 =
+                       1.0 / (options.coverage_spacing_m * options.coverage_spacing_m),
+                   .seed = options.seed},
+      .clearance_m = options.clearance_m};
+  return ComputeCoverage(renderer.scene(), renderer.ray_caster(), views, coverage_options);
+}
+
+Status WriteFigure(const Image& image, const fs::path& path) {
+  return WriteImageAtomically(image, path);
+}
+
+// Renders the scene coloured by `coverage` from the given views.
+Status CoverageFigures(const CoverageResult& coverage, const Eigen::AlignedBox3d& box,
+                       const std::string& caption, const fs::path& dir,
+                       const std::vector<std::pair<std::string, FigureViewOptions>>& views,
+                       const TriangleMesh& scene) {
+  ASSIGN_OR_RETURN(TriangleMesh colored, ColorByCoverage(scene, coverage));
+  ASSIGN_OR_RETURN(const std::unique_ptr<Renderer> renderer,
+                   Renderer::Create(std::move(colored), RenderOptions{.samples_per_axis = 2}));
+  const std::vector<LegendEntry> legend = CoverageLegend(coverage);
+  for (const auto& [name, view] : views) {
+    ASSIGN_OR_RETURN(const Image image,
+                     RenderFigureView(*renderer, box, {}, caption, legend, view));
+    RETURN_IF_ERROR(WriteFigure(image, dir / name));
+  }
+  return OkStatus();
+}
+
+std::string Percent(double fraction) { return fmt::format("{:.1f}", 100.0 * fraction); }
+
+}  // namespace
+
+Status WriteScanReport(const ScanOptions& options, const ScanResult& result, const fs::path& work,
+                       const Renderer& renderer) {
+  if (result.per_iteration.empty()) {
+    return FailedPreconditionError(
+        fmt::format("{}: no iteration finished, nothing to report", work.string()));
+  }
+  const fs::path figures = work / "figures";
+  std::error_code error;
+  fs::create_directories(figures, error);
+  if (error) {
+    return InternalError(fmt::format("{}: cannot create: {}", figures.string(), error.message()));
+  }
+  const TriangleMesh& scene = renderer.scene();
+  const Eigen::AlignedBox3d box = SceneBox(scene, options.roi);
+  const int last = result.per_iteration.back().iteration;
+
+  // ---- Coverage figures: after the survey, and after the last iteration.
+  FigureViewOptions se{.azimuth_deg = 135.0, .elevation_deg = 35.0};
+  FigureViewOptions nw{.azimuth_deg = 315.0, .elevation_deg = 35.0};
+  FigureViewOptions top{.azimuth_deg = 0.0, .elevation_deg = 90.0};
+  {
+    ASSIGN_OR_RETURN(const CoverageResult survey,
+                     CoverageOf(options, renderer, IterationDir(work, 0) / "poses"));
+    RETURN_IF_ERROR(CoverageFigures(
+        survey, box,
+        fmt::format("after the survey: {} photos", result.per_iteration[0].total_photos), figures,
+        {{"coverage_survey.png", se}}, scene));
+  }
+  if (last > 0) {
+    ASSIGN_OR_RETURN(const CoverageResult final_coverage,
+                     CoverageOf(options, renderer, IterationDir(work, last) / "poses"));
+    RETURN_IF_ERROR(CoverageFigures(final_coverage, box,
+                                    fmt::format("after iteration {}: {} photos", last,
+                                                result.per_iteration.back().total_photos),
+                                    figures,
+                                    {{"coverage_final_se.png", se},
+                                     {"coverage_final_nw.png", nw},
+                                     {"coverage_final_top.png", top}},
+                                    scene));
+  }
+
+  // ---- Flight paths per iteration over the textured scene.
+  std::vector<Polyline3d> lines;
+  std::vector<LegendEntry> flight_legend;
+  Eigen::AlignedBox3d flight_box = box;
+  for (const ScanIteration& it : result.per_iteration) {
+    ASSIGN_OR_RETURN(const Mission mission,
+                     ReadMission(IterationDir(work, it.iteration) / "mission.json"));
+    const Eigen::Vector3f color = IterationColor(it.iteration);
+    for (const Flight& flight : mission.flights) {
+      Polyline3d line{.color = color, .width_px = 2.0f};
+      line.points.push_back(mission.home_in_enu);
+      for (const Waypoint& w : flight.waypoints) line.points.push_back(w.position_in_enu);
+      line.points.push_back(mission.home_in_enu);
+      for (const Eigen::Vector3d& p : line.points) flight_box.extend(p);
+      lines.push_back(std::move(line));
+    }
+    flight_legend.push_back({.label = it.iteration == 0
+                                          ? fmt::format("survey: {} photos", it.new_photos)
+                                          : fmt::format("iteration {}: {} photos, {:.0f} m",
+                                                        it.iteration, it.new_photos, it.length_m),
+                             .color = color});
+  }
+  for (const auto& [name, view] : std::vector<std::pair<std::string, FigureViewOptions>>{
+           {"flights_top.png", top}, {"flights_oblique.png", se}}) {
+    ASSIGN_OR_RETURN(const Image image,
+                     RenderFigureView(renderer, flight_box, lines, "flights", flight_legend, view));
+    RETURN_IF_ERROR(WriteFigure(image, figures / name));
+  }
+
+  // ---- Coverage against iteration.
+  ChartSeries covered{.name = "covered (>= 2 views, baseline)", .color = {0.1f, 0.6f, 0.2f}};
+  ChartSeries single{.name = "single-view (FC-Planner's count)", .color = {0.2f, 0.4f, 0.9f}};
+  ChartSeries seen{.name = "seen by >= 1 view", .color = {0.9f, 0.6f, 0.1f}};
+  for (const ScanIteration& it : result.per_iteration) {
+    for (ChartSeries* s : {&covered, &single, &seen}) s->x.push_back(it.iteration);
+    covered.y.push_back(100.0 * it.covered_of_coverable);
+    single.y.push_back(100.0 * it.single_view_of_coverable);
+    seen.y.push_back(100.0 * it.seen_of_coverable);
+  }
+  const std::vector<ChartSeries> series = {covered, seen, single};
+  ASSIGN_OR_RETURN(const Image chart,
+                   LineChart(series, LineChartOptions{.title = "Coverage of the coverable surface",
+                                                      .x_label = "iteration (0 = survey)",
+                                                      .y_label = "% of coverable surface"}));
+  RETURN_IF_ERROR(WriteFigure(chart, figures / "coverage_vs_iteration.png"));
+
+  // ---- report.md
+  std::string md = fmt::format("# Scan report: {}\n\n", options.scene.filename().string());
+  const ScanIteration& final_it = result.per_iteration.back();
+  md += fmt::format(
+      "{} photos in {} iteration{} after the survey; stopped: {}. Coverage of the coverable "
+      "surface at {:g} m/px: **{} %** (target {} %). Method: {}.\n\n",
+      result.photos, result.iterations, result.iterations == 1 ? "" : "s", result.stopped,
+      options.target_gsd_m_per_px, Percent(final_it.covered_of_coverable),
+      Percent(options.target_coverage), options.method);
+  md += "## Iterations\n\n";
+  md +=
+      "| iteration | new photos | photos | flights | length (m) | time (min) | min clearance to "
+      "truth (m) | covered % | single-view % | seen % | points | accuracy median (cm) | "
+      "completeness 10 cm % |\n";
+  md += "|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n";
+  for (const ScanIteration& it : result.per_iteration) {
+    md += fmt::format(
+        "| {} | {} | {} | {} | {:.0f} | {:.1f} | {:.2f} | {} | {} | {} | {} | {:.2f} | "
+        "{} |\n",
+        it.iteration, it.new_photos, it.total_photos, it.flights, it.length_m, it.time_s / 60.0,
+        it.min_clearance_m, Percent(it.covered_of_coverable), Percent(it.single_view_of_coverable),
+        Percent(it.seen_of_coverable), it.points, 100.0 * it.accuracy_median_m,
+        Percent(it.completeness_10cm));
+  }
+  md +=
+      "\nCovered: seen by at least two photos at the target GSD, within 60 degrees of the "
+      "surface normal, unoccluded, with at least 5 degrees between them (DESIGN.md, \"What is "
+      "measured\"). Single-view: inside one photo's frustum and range. Accuracy: the sparse "
+      "points' distance to the ground truth; completeness: ground-truth samples within 10 cm "
+      "of the preview mesh.\n\n";
+  if (result.baseline_qgc) {
+    // Side by side: the loop's totals (every flight after the survey summed)
+    // and the baseline's (the same survey plus its structure scan).
+    const ScanIteration& q = *result.baseline_qgc;
+    const ScanIteration& s0 = result.per_iteration.front();
+    double length = 0.0, time = 0.0;
+    int flights = 0;
+    double min_clearance = std::numeric_limits<double>::infinity();
+    for (const ScanIteration& it : result.per_iteration) {
+      length += it.length_m;
+      time += it.time_s;
+      flights += it.flights;
+      min_clearance = std::min(min_clearance, it.min_clearance_m);
+    }
+    md +=
+        "## Against a QGroundControl-like capture\n\n"
+        "The same survey, then a Structure Scan (rings around the structure's footprint at "
+        "the target GSD's distance, camera level, bottom to top) with as many photos as the "
+        "loop took after its survey.\n\n";
+    md +=
+        "| capture | photos | flights | length (m) | time (min) | min clearance (m) | covered % "
+        "| single-view % | points | accuracy median (cm) | completeness 10 cm % |\n"
+        "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n";
+    md += fmt::format(
+        "| scanplan ({}) | {} | {} | {:.0f} | {:.1f} | {:.2f} | {} | {} | {} | "
+        "{:.2f} | {} |\n",
+        options.method, final_it.total_photos, flights, length, time / 60.0, min_clearance,
+        Percent(final_it.covered_of_coverable), Percent(final_it.single_view_of_coverable),
+        final_it.points, 100.0 * final_it.accuracy_median_m, Percent(final_it.completeness_10cm));
+    md += fmt::format(
+        "| QGroundControl-like | {} | {} | {:.0f} | {:.1f} | {:.2f} | {} | {} | {} | "
+        "{:.2f} | {} |\n\n",
+        q.total_photos, s0.flights + q.flights, s0.length_m + q.length_m,
+        (s0.time_s + q.time_s) / 60.0, std::min(s0.min_clearance_m, q.min_clearance_m),
+        Percent(q.covered_of_coverable), Percent(q.single_view_of_coverable), q.points,
+        100.0 * q.accuracy_median_m, Percent(q.completeness_10cm));
+    if (q.min_clearance_m < 1.0) {
+      md += fmt::format(
+          "**The baseline's rings came within {:.2f} m of the ground truth** (less "
+          "than the 1 m the loop's flights keep): a Structure Scan trusts the "
+          "polygon drawn around the structure.\n\n",
+          q.min_clearance_m);
+    }
+  }
+  md += "## Figures\n\n";
+  md += "![coverage against iteration](figures/coverage_vs_iteration.png)\n\n";
+  md +=
+      "Ground truth coloured by coverage (green covered, yellow one view or no baseline, red "
+      "unseen, grey uncoverable):\n\n";
+  md += "![after the survey](figures/coverage_survey.png)\n";
+  if (last > 0) {
+    md +=
+        "![final, from the south-east](figures/coverage_final_se.png)\n"
+        "![final, from the north-west](figures/coverage_final_nw.png)\n"
+        "![final, from above](figures/coverage_final_top.png)\n";
+  }
+  md +=
+      "\nFlights, one colour per iteration:\n\n"
+      "![flights from above](figures/flights_top.png)\n"
+      "![flights, oblique](figures/flights_oblique.png)\n\n";
+  // Seconds per step per iteration, as the thesis's chapter 4 tables.
+  const std::vector<std::string> steps = {"survey", "views", "plan", "fly", "eval", "recon"};
+  std::map<std::pair<int, std::string>, double> seconds;
+  for (const ScanStepTime& t : result.times) seconds[{t.iteration, t.step}] += t.seconds;
+  md += "## Time per step (seconds)\n\n| iteration |";
+  for (const std::string& s : steps) md += " " + s + " |";
+  md += " total |\n|---:|";
+  for (size_t k = 0; k <= steps.size(); ++k) md += "---:|";
+  md += "\n";
+  for (const ScanIteration& it : result.per_iteration) {
+    md += fmt::format("| {} |", it.iteration);
+    double total = 0.0;
+    for (const std::string& s : steps) {
+      const auto found = seconds.find({it.iteration, s});
+      if (found == seconds.end()) {
+        md += " |";
+      } else {
+        md += fmt::format(" {:.1f} |", found->second);
+        total += found->second;
+      }
+    }
+    md += fmt::format(" {:.1f} |\n", total);
+  }
+  md +=
+      "\nFly = rendering the photos and checking every segment against the ground truth; "
+      "eval = the coverage figure; recon = COLMAP (features, matching, triangulation) and the "
+      "preview mesh.\n";
+  return WriteFileAtomically(work / "report.md", md);
+}
+
+}  // namespace scanplan

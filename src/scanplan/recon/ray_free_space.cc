@@ -1,0 +1,119 @@
+#include "scanplan/recon/ray_free_space.h"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "scanplan/geometry/transform.h"
+
+namespace scanplan {
+
+Status RayFreeSpaceOptions::Check() const {
+  if (!(resolution_m > 0.0) || !std::isfinite(resolution_m)) {
+    return InvalidArgumentError(
+        fmt::format("RayFreeSpaceOptions::resolution_m = {} must be > 0 (metres)", resolution_m));
+  }
+  if (!(stop_short_m >= 0.0) || !std::isfinite(stop_short_m)) {
+    return InvalidArgumentError(
+        fmt::format("RayFreeSpaceOptions::stop_short_m = {} must be >= 0 (metres)", stop_short_m));
+  }
+  if (erosion_cells < 0 || erosion_cells > 8) {
+    return InvalidArgumentError(
+        fmt::format("RayFreeSpaceOptions::erosion_cells = {} must be in [0, 8]", erosion_cells));
+  }
+  if (max_cells < 1) {
+    return InvalidArgumentError(
+        fmt::format("RayFreeSpaceOptions::max_cells = {} must be >= 1", max_cells));
+  }
+  return OkStatus();
+}
+
+StatusOr<RayFreeSpace> RayFreeSpace::Build(const ColmapModel& model,
+                                           const Eigen::AlignedBox3d& bounds,
+                                           const RayFreeSpaceOptions& options) {
+  RETURN_IF_ERROR(options.Check());
+  if (bounds.isEmpty() || !bounds.min().allFinite() || !bounds.max().allFinite()) {
+    return InvalidArgumentError("RayFreeSpace::Build: the bounds are empty or not finite");
+  }
+  RayFreeSpace space;
+  space.origin_ = bounds.min();
+  space.resolution_m_ = options.resolution_m;
+  const Eigen::Vector3d extent = bounds.sizes() / options.resolution_m;
+  const Eigen::Vector3d cells = extent.array().ceil().max(1.0);
+  if (cells.prod() > static_cast<double>(options.max_cells)) {
+    return InvalidArgumentError(
+        fmt::format("RayFreeSpace::Build: {:.0f} x {:.0f} x {:.0f} cells of {:g} m exceed "
+                    "RayFreeSpaceOptions::max_cells = {}",
+                    cells.x(), cells.y(), cells.z(), options.resolution_m, options.max_cells));
+  }
+  space.size_ = cells.cast<int>();
+  std::vector<uint8_t> passed(static_cast<size_t>(cells.prod()), 0);
+
+  const double step = options.resolution_m / 4.0;
+  for (const auto& [point_id, point] : model.points3d) {
+    for (const ColmapTrackElement& element : point.track) {
+      const ColmapImage* image = model.FindImage(element.image_id);
+      if (image == nullptr) continue;
+      const Eigen::Vector3d from = CameraCenter(image->cam_from_world);
+      const Eigen::Vector3d along = point.xyz - from;
+      const double length = along.norm() - options.stop_short_m;
+      if (!(length > 0.0) || !std::isfinite(length)) continue;
+      const Eigen::Vector3d direction = along.normalized();
+      const int steps = static_cast<int>(std::ceil(length / step));
+      for (int k = 0; k <= steps; ++k) {
+        const Eigen::Vector3d p =
+            from + direction * std::min(length, static_cast<double>(k) * step);
+        const Eigen::Vector3d c = (p - space.origin_) / options.resolution_m;
+        if (!(c.minCoeff() >= 0.0) || (c.array() >= cells.array()).any()) continue;
+        const Eigen::Vector3i cell = c.array().floor().cast<int>();
+        passed[space.Index(cell.x(), cell.y(), cell.z())] = 1;
+      }
+    }
+  }
+  // Erosion: a cell stays free only when its 26 neighbours (inside the grid)
+  // are free too; cells on the grid's border keep their inside neighbours'
+  // verdict.
+  for (int round = 0; round < options.erosion_cells; ++round) {
+    std::vector<uint8_t> eroded(passed.size(), 0);
+    for (int z = 0; z < space.size_.z(); ++z) {
+      for (int y = 0; y < space.size_.y(); ++y) {
+        for (int x = 0; x < space.size_.x(); ++x) {
+          if (!passed[space.Index(x, y, z)]) continue;
+          bool all = true;
+          for (int dz = -1; dz <= 1 && all; ++dz) {
+            for (int dy = -1; dy <= 1 && all; ++dy) {
+              for (int dx = -1; dx <= 1 && all; ++dx) {
+                const int nx = x + dx, ny = y + dy, nz = z + dz;
+                if (nx < 0 || ny < 0 || nz < 0 || nx >= space.size_.x() || ny >= space.size_.y() ||
+                    nz >= space.size_.z()) {
+                  continue;
+                }
+                all = passed[space.Index(nx, ny, nz)] != 0;
+              }
+            }
+          }
+          eroded[space.Index(x, y, z)] = all ? 1 : 0;
+        }
+      }
+    }
+    passed = std::move(eroded);
+  }
+  space.num_free_ = std::count(passed.begin(), passed.end(), uint8_t{1});
+  space.cells_ = std::move(passed);
+  return space;
+}
+
+bool RayFreeSpace::IsKnownFree(const Eigen::Vector3d& point) const {
+  if (!point.allFinite()) return false;
+  const Eigen::Vector3d c = (point - origin_) / resolution_m_;
+  if (!(c.minCoeff() >= 0.0) || (c.array() >= size_.cast<double>().array()).any()) return false;
+  const Eigen::Vector3i cell = c.array().floor().cast<int>();
+  return cells_[Index(cell.x(), cell.y(), cell.z())] != 0;
+}
+
+double RayFreeSpace::FreeVolumeM3() const {
+  return static_cast<double>(num_free_) * resolution_m_ * resolution_m_ * resolution_m_;
+}
+
+}  // namespace scanplan

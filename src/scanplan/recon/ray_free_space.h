@@ -1,0 +1,82 @@
+#pragma once
+
+// Known free space from lines of sight: every camera saw each of its
+// triangulated points through empty air, so the segment from the camera
+// centre to the point (less a stop-short distance at the point's end) is
+// free. The union of those segments, rasterised on a voxel grid and eroded,
+// is where the flight planner may fly below the survey's altitude.
+//
+// Why not the preview mesher's free tetrahedra (free_space.h): a tetrahedron
+// is labelled free when some ray crosses it, but a large one (vertices on
+// the ground either side of a thin wall and on its top) also holds the
+// wall's unobserved body. On the castle the planner then flew through walls
+// the preview mesh lacked (220 segments closer than 1 m to the ground truth,
+// some inside it). A voxel is marked only where a ray itself passed, and
+// erosion keeps only cells whose neighbours were all passed too, so a cell
+// next to anything that blocked every ray is never free.
+//
+//   camera *
+//           \ \ \        rays to the points it triangulated
+//            \ \ \       cells they cross (less stop_short_m at the end): free
+//   ----------*-*-*----  surface
+//
+// Frames and units: the model's world frame (local ENU metres). Thread
+// safety: immutable after Build; IsKnownFree may be called from many threads.
+
+#include <Eigen/Geometry>
+#include <cstdint>
+#include <vector>
+
+#include "scanplan/io/colmap_model.h"
+#include "scanplan/util/status.h"
+
+namespace scanplan {
+
+struct RayFreeSpaceOptions {
+  // Cell edge, metres, > 0.
+  double resolution_m = 0.5;
+  // Each ray stops this far short of its point, metres, >= 0 (the point's
+  // own surface is not free).
+  double stop_short_m = 0.5;
+  // Erosion by the 26-neighbourhood, this many times, [0, 8].
+  int erosion_cells = 1;
+  // The most cells (1 byte each), >= 1.
+  int64_t max_cells = 400'000'000;
+
+  // OK, or INVALID_ARGUMENT naming "RayFreeSpaceOptions::field = value".
+  Status Check() const;
+};
+
+class RayFreeSpace {
+ public:
+  // Rasterises the segments camera centre -> point of every track element
+  // of `model` inside `bounds` (parts outside are clipped), sampled every
+  // resolution / 4 along each segment. Errors (INVALID_ARGUMENT):
+  // options.Check(); an empty or non-finite `bounds`; more cells than
+  // options.max_cells. Deterministic (no threads).
+  static StatusOr<RayFreeSpace> Build(const ColmapModel& model, const Eigen::AlignedBox3d& bounds,
+                                      const RayFreeSpaceOptions& options = {});
+
+  // True when `point` lies in a free cell; false outside the bounds or for
+  // a non-finite point.
+  bool IsKnownFree(const Eigen::Vector3d& point) const;
+
+  int64_t num_cells() const { return static_cast<int64_t>(cells_.size()); }
+  int64_t num_free_cells() const { return num_free_; }
+  // Free volume, m^3.
+  double FreeVolumeM3() const;
+
+ private:
+  RayFreeSpace() = default;
+  int64_t Index(int x, int y, int z) const {
+    return (static_cast<int64_t>(z) * size_.y() + y) * size_.x() + x;
+  }
+
+  Eigen::Vector3d origin_ = Eigen::Vector3d::Zero();
+  Eigen::Vector3i size_ = Eigen::Vector3i::Zero();
+  double resolution_m_ = 1.0;
+  std::vector<uint8_t> cells_;  // 1 = free
+  int64_t num_free_ = 0;
+};
+
+}  // namespace scanplan

@@ -1,0 +1,130 @@
+// The scan loop end to end on the bundled block scene, small enough for CI
+// (320 x 240 photos, 512 features, a 6 cm target GSD, one iteration after
+// the survey: about 2.5 minutes a run on 2 cores): the loop's figures, its
+// report, and a run killed after a step and resumed giving the same files
+// as an uninterrupted one.
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "scanplan/io/file_util.h"
+#include "scanplan/io/obj_writer.h"
+#include "scanplan/pipeline/scan_loop.h"
+#include "scanplan/sim/scenes.h"
+
+namespace scanplan {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string Slurp(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+class ScanLoopE2eTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = new fs::path(fs::temp_directory_path() / "scanplan_scan_loop_e2e");
+    fs::remove_all(*dir_);
+    fs::create_directories(*dir_);
+    StatusOr<Scene> scene = BuildScene(SceneKind::kBlock, SceneOptions{.seed = 1});
+    ASSERT_TRUE(scene.ok()) << scene.status().ToString();
+    ASSERT_TRUE(WriteObj(scene->mesh, *dir_ / "block.obj", ObjWriteOptions{}).ok());
+    options_ = new ScanOptions;
+    options_->scene = *dir_ / "block.obj";
+    options_->roi.vertices = scene->info.roi_polygon_xy;
+    options_->home = scene->info.home;
+    options_->camera = Camera(CameraModelId::kPinhole, 320, 240, {277.1, 277.1, 160, 120});
+    options_->survey.altitude_m = 28.0;
+    options_->survey.front_overlap = 0.75;
+    options_->survey.side_overlap = 0.6;
+    options_->survey.margin_footprints = 0.25;
+    options_->target_gsd_m_per_px = 0.06;
+    options_->max_iterations = 1;
+    options_->recon.max_num_features = 512;
+  }
+  static void TearDownTestSuite() {
+    fs::remove_all(*dir_);
+    delete dir_;
+    delete options_;
+  }
+  static fs::path* dir_;
+  static ScanOptions* options_;
+};
+fs::path* ScanLoopE2eTest::dir_ = nullptr;
+ScanOptions* ScanLoopE2eTest::options_ = nullptr;
+
+TEST_F(ScanLoopE2eTest, ImprovesCoverageSafelyAndResumesToTheSameFiles) {
+  // The uninterrupted run.
+  const fs::path whole = *dir_ / "whole";
+  StatusOr<ScanResult> result = RunScan(*options_, whole);
+  ASSERT_TRUE(result.ok()) << result.status().ToString();
+  ASSERT_EQ(result->per_iteration.size(), 2u);
+  const ScanIteration& survey = result->per_iteration[0];
+  const ScanIteration& first = result->per_iteration[1];
+  // The survey at 28 m sees the ground at 10 cm/px, coarser than the 6 cm
+  // target's 9 cm tolerance: only roofs (nearer the camera) can count. The
+  // planned views must add most of the rest.
+  EXPECT_LT(survey.covered_of_coverable, 0.5);
+  EXPECT_GT(first.covered_of_coverable, survey.covered_of_coverable + 0.3);
+  EXPECT_GT(first.new_photos, 0);
+  EXPECT_EQ(first.total_photos, survey.total_photos + first.new_photos);
+  EXPECT_EQ(result->photos, first.total_photos);
+  // Every flight kept the drone radius plus margin (1 m) from the truth.
+  for (const ScanIteration& it : result->per_iteration) {
+    EXPECT_GE(it.min_clearance_m, 1.0) << "iteration " << it.iteration;
+    EXPECT_GT(it.points, 0);
+  }
+  for (const char* file :
+       {"report.json", "report.md", "times.json", "figures/coverage_survey.png",
+        "figures/coverage_final_se.png", "figures/flights_top.png",
+        "figures/coverage_vs_iteration.png", "iter_01/views.json", "iter_01/report.json"}) {
+    EXPECT_TRUE(fs::exists(whole / file)) << file;
+  }
+  const nlohmann::json report = nlohmann::json::parse(Slurp(whole / "report.json"));
+  EXPECT_EQ(report.at("per_iteration").size(), 2u);
+  EXPECT_EQ(report.at("stopped"), result->stopped);
+
+  // The same scan killed after iteration 1's views, then run again.
+  const fs::path killed = *dir_ / "killed";
+  ScanOptions kill = *options_;
+  kill.after_step = [](int iteration, std::string_view step) {
+    return iteration == 1 && step == "views" ? CancelledError("killed") : OkStatus();
+  };
+  StatusOr<ScanResult> stopped = RunScan(kill, killed);
+  EXPECT_EQ(stopped.status().code(), StatusCode::kCancelled);
+  EXPECT_TRUE(fs::exists(killed / "iter_01" / "views.json"));
+  EXPECT_FALSE(fs::exists(killed / "iter_01" / "mission.json"));
+  StatusOr<ScanResult> resumed = RunScan(*options_, killed);
+  ASSERT_TRUE(resumed.ok()) << resumed.status().ToString();
+  int resumed_steps = 0;
+  for (const ScanStepTime& t : resumed->times) {
+    resumed_steps += t.resumed;
+    if (t.iteration == 0) {
+      EXPECT_TRUE(t.resumed) << t.step;
+    }
+  }
+  EXPECT_EQ(resumed_steps, 5);  // survey, fly, eval, recon; views of iteration 1
+  for (const char* file : {"iter_00/mission.json", "iter_00/eval.json", "iter_01/views.json",
+                           "iter_01/mission.json", "iter_01/eval.json"}) {
+    EXPECT_EQ(Slurp(killed / file), Slurp(whole / file)) << file;
+  }
+  EXPECT_EQ(resumed->photos, result->photos);
+  EXPECT_NEAR(resumed->per_iteration[1].covered_of_coverable, first.covered_of_coverable, 1e-12);
+
+  // A third run over the finished folder does nothing again.
+  StatusOr<ScanResult> again = RunScan(*options_, whole);
+  ASSERT_TRUE(again.ok());
+  for (const ScanStepTime& t : again->times) EXPECT_TRUE(t.resumed) << t.iteration << t.step;
+}
+
+}  // namespace
+}  // namespace scanplan
