@@ -93,28 +93,44 @@ TEST_F(ScanLoopE2eTest, ImprovesCoverageSafelyAndResumesToTheSameFiles) {
   EXPECT_EQ(report.at("per_iteration").size(), 2u);
   EXPECT_EQ(report.at("stopped"), result->stopped);
 
-  // The same scan killed after iteration 1's views, then run again.
+  // A kill after iteration 1's views: the work folder as the killed process
+  // left it (the uninterrupted run's files up to that step, a half-written
+  // file of the next), run on; the hook kills it again after the plan. COLMAP
+  // is not bit-reproducible from run to run (point counts differ by a few),
+  // so the kill comes after the reconstruction the next steps read, and the
+  // files compared are those computed from the same inputs.
   const fs::path killed = *dir_ / "killed";
+  fs::copy(whole, killed, fs::copy_options::recursive);
+  for (const char* gone :
+       {"iter_01/mission.json", "iter_01/flight", "iter_01/poses", "iter_01/recon",
+        "iter_01/eval.json", "iter_01/report.json", "report.json", "report.md", "figures"}) {
+    fs::remove_all(killed / gone);
+  }
+  for (const auto& entry : fs::directory_iterator(killed / "photos")) {
+    if (entry.path().filename().string().rfind("i01_", 0) == 0) fs::remove(entry.path());
+  }
+  std::ofstream(killed / "iter_01" / "mission.json.tmp") << "{\"format\": \"scanpl";
   ScanOptions kill = *options_;
   kill.after_step = [](int iteration, std::string_view step) {
-    return iteration == 1 && step == "views" ? CancelledError("killed") : OkStatus();
+    return iteration == 1 && step == "plan" ? CancelledError("killed") : OkStatus();
   };
   StatusOr<ScanResult> stopped = RunScan(kill, killed);
   EXPECT_EQ(stopped.status().code(), StatusCode::kCancelled);
-  EXPECT_TRUE(fs::exists(killed / "iter_01" / "views.json"));
-  EXPECT_FALSE(fs::exists(killed / "iter_01" / "mission.json"));
+  EXPECT_FALSE(fs::exists(killed / "iter_01" / "flight"));
+  EXPECT_EQ(Slurp(killed / "iter_01" / "mission.json"), Slurp(whole / "iter_01" / "mission.json"));
   StatusOr<ScanResult> resumed = RunScan(*options_, killed);
   ASSERT_TRUE(resumed.ok()) << resumed.status().ToString();
   int resumed_steps = 0;
   for (const ScanStepTime& t : resumed->times) {
     resumed_steps += t.resumed;
-    if (t.iteration == 0) {
-      EXPECT_TRUE(t.resumed) << t.step;
+    if (t.iteration == 0 || t.step == "views" || t.step == "plan") {
+      EXPECT_TRUE(t.resumed) << t.iteration << " " << t.step;
+      EXPECT_GT(t.seconds, 0.0) << "the first run's time is kept: " << t.step;
     }
   }
-  EXPECT_EQ(resumed_steps, 5);  // survey, fly, eval, recon; views of iteration 1
-  for (const char* file : {"iter_00/mission.json", "iter_00/eval.json", "iter_01/views.json",
-                           "iter_01/mission.json", "iter_01/eval.json"}) {
+  EXPECT_EQ(resumed_steps, 6);  // survey, fly, eval, recon of 0; views, plan of 1
+  for (const char* file :
+       {"iter_01/mission.json", "iter_01/flight/sparse/images.txt", "iter_01/eval.json"}) {
     EXPECT_EQ(Slurp(killed / file), Slurp(whole / file)) << file;
   }
   EXPECT_EQ(resumed->photos, result->photos);
