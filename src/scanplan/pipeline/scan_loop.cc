@@ -68,6 +68,11 @@ ordered_json Fingerprint(const ScanOptions& options) {
       {"method", options.method},
       {"max_flight_time_s", options.max_flight_time_s},
       {"coverage_spacing_m", options.coverage_spacing_m},
+      {"free_space",
+       {{"resolution_m", options.free_space.resolution_m},
+        {"stop_short_m", options.free_space.stop_short_m},
+        {"closing_cells", options.free_space.closing_cells},
+        {"erosion_cells", options.free_space.erosion_cells}}},
       {"recon",
        {{"max_image_size", options.recon.max_image_size},
         {"max_num_features", options.recon.max_num_features}}},
@@ -201,6 +206,7 @@ Status ScanOptions::Check() const {
     return InvalidArgumentError(fmt::format(
         "ScanOptions::coverage_spacing_m = {} must be > 0 (metres)", coverage_spacing_m));
   }
+  RETURN_IF_ERROR(free_space.Check().WithContext("ScanOptions::free_space"));
   return recon.Check().WithContext("ScanOptions::recon");
 }
 
@@ -433,7 +439,8 @@ Status ScanRun::Plan(int it) {
       bounds.extend(Eigen::Vector3d(v.x(), v.y(), region.z_min_m));
       bounds.extend(Eigen::Vector3d(v.x(), v.y(), survey_height_m_));
     }
-    ASSIGN_OR_RETURN(const RayFreeSpace free_space, RayFreeSpace::Build(model, bounds));
+    ASSIGN_OR_RETURN(const RayFreeSpace free_space,
+                     RayFreeSpace::Build(model, bounds, options_.free_space));
     const Eigen::Vector3d home = options_.home;
     const double survey_height = survey_height_m_;
     const KnownFreePredicate known_free = [&free_space, home,

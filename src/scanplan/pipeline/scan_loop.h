@@ -47,6 +47,7 @@
 #include "scanplan/geometry/camera.h"
 #include "scanplan/geometry/polygon.h"
 #include "scanplan/mission/survey.h"
+#include "scanplan/recon/ray_free_space.h"
 #include "scanplan/recon/reconstruct.h"
 #include "scanplan/util/status.h"
 
@@ -80,6 +81,9 @@ struct ScanOptions {
   // Spacing of the ground-truth samples of the coverage figure, metres, > 0
   // (0.25: the castle's 45,000 m^2 are 724,000 samples, 2-3 s).
   double coverage_spacing_m = 0.25;
+  // Known free space below the survey altitude: lines of sight of the last
+  // model's photos (recon/ray_free_space.h).
+  RayFreeSpaceOptions free_space;
   // COLMAP's settings for every reconstruction (feature count, image size).
   ReconOptions recon;
   // After the loop, fly the QGroundControl-like baseline with as many

@@ -18,6 +18,10 @@ Status RayFreeSpaceOptions::Check() const {
     return InvalidArgumentError(
         fmt::format("RayFreeSpaceOptions::stop_short_m = {} must be >= 0 (metres)", stop_short_m));
   }
+  if (closing_cells < 0 || closing_cells > 8) {
+    return InvalidArgumentError(
+        fmt::format("RayFreeSpaceOptions::closing_cells = {} must be in [0, 8]", closing_cells));
+  }
   if (erosion_cells < 0 || erosion_cells > 8) {
     return InvalidArgumentError(
         fmt::format("RayFreeSpaceOptions::erosion_cells = {} must be in [0, 8]", erosion_cells));
@@ -71,37 +75,50 @@ StatusOr<RayFreeSpace> RayFreeSpace::Build(const ColmapModel& model,
       }
     }
   }
-  // Erosion: a cell stays free only when its 26 neighbours (inside the grid)
-  // are free too; cells on the grid's border keep their inside neighbours'
-  // verdict.
-  for (int round = 0; round < options.erosion_cells; ++round) {
-    std::vector<uint8_t> eroded(passed.size(), 0);
-    for (int z = 0; z < space.size_.z(); ++z) {
-      for (int y = 0; y < space.size_.y(); ++y) {
-        for (int x = 0; x < space.size_.x(); ++x) {
-          if (!passed[space.Index(x, y, z)]) continue;
-          bool all = true;
-          for (int dz = -1; dz <= 1 && all; ++dz) {
-            for (int dy = -1; dy <= 1 && all; ++dy) {
-              for (int dx = -1; dx <= 1 && all; ++dx) {
-                const int nx = x + dx, ny = y + dy, nz = z + dz;
-                if (nx < 0 || ny < 0 || nz < 0 || nx >= space.size_.x() || ny >= space.size_.y() ||
-                    nz >= space.size_.z()) {
-                  continue;
-                }
-                all = passed[space.Index(nx, ny, nz)] != 0;
-              }
-            }
-          }
-          eroded[space.Index(x, y, z)] = all ? 1 : 0;
-        }
-      }
-    }
-    passed = std::move(eroded);
+  // Closing (dilate, then erode, closing_cells times each) fills the
+  // gaps between neighbouring rays; then the margin's erosion.
+  for (int round = 0; round < options.closing_cells; ++round) passed = space.Morph(passed, true);
+  for (int round = 0; round < options.closing_cells + options.erosion_cells; ++round) {
+    passed = space.Morph(passed, false);
   }
   space.num_free_ = std::count(passed.begin(), passed.end(), uint8_t{1});
   space.cells_ = std::move(passed);
   return space;
+}
+
+std::vector<uint8_t> RayFreeSpace::Morph(const std::vector<uint8_t>& cells, bool dilate) const {
+  // Dilation: a cell is set when any of its 26 neighbours is; erosion: kept
+  // only when all of them are (neighbours outside the grid do not count).
+  std::vector<uint8_t> out(cells.size(), 0);
+  for (int z = 0; z < size_.z(); ++z) {
+    for (int y = 0; y < size_.y(); ++y) {
+      for (int x = 0; x < size_.x(); ++x) {
+        const bool self = cells[Index(x, y, z)] != 0;
+        if (dilate ? self : !self) {
+          out[Index(x, y, z)] = self ? 1 : 0;
+          continue;
+        }
+        // dilate && !self: set if any neighbour is; erode && self: keep if all are.
+        bool result = !dilate;
+        for (int dz = -1; dz <= 1; ++dz) {
+          for (int dy = -1; dy <= 1; ++dy) {
+            for (int dx = -1; dx <= 1; ++dx) {
+              const int nx = x + dx, ny = y + dy, nz = z + dz;
+              if (nx < 0 || ny < 0 || nz < 0 || nx >= size_.x() || ny >= size_.y() ||
+                  nz >= size_.z()) {
+                continue;
+              }
+              const bool neighbour = cells[Index(nx, ny, nz)] != 0;
+              if (dilate && neighbour) result = true;
+              if (!dilate && !neighbour) result = false;
+            }
+          }
+        }
+        out[Index(x, y, z)] = result ? 1 : 0;
+      }
+    }
+  }
+  return out;
 }
 
 bool RayFreeSpace::IsKnownFree(const Eigen::Vector3d& point) const {

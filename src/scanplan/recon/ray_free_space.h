@@ -38,7 +38,16 @@ struct RayFreeSpaceOptions {
   // Each ray stops this far short of its point, metres, >= 0 (the point's
   // own surface is not free).
   double stop_short_m = 0.5;
-  // Erosion by the 26-neighbourhood, this many times, [0, 8].
+  // Closing (dilation then erosion by the 26-neighbourhood, this many
+  // times each) fills gaps between neighbouring rays, [0, 8]. A gap wider
+  // than 2 closing_cells + 1 cells (a wall's shadow) stays unknown. Off by
+  // default: on the castle's first views closing 1 (0.5 m cells) made 1,302
+  // of 1,545 views reachable instead of 893, but it also closed over the
+  // merlons of the walls, which the preview mesh lacks: 11 segments came
+  // within 0.30 m of the ground truth (none with 0).
+  int closing_cells = 0;
+  // Erosion by the 26-neighbourhood afterwards, this many times, [0, 8]:
+  // the margin from anything that blocked the rays.
   int erosion_cells = 1;
   // The most cells (1 byte each), >= 1.
   int64_t max_cells = 400'000'000;
@@ -68,6 +77,7 @@ class RayFreeSpace {
 
  private:
   RayFreeSpace() = default;
+  std::vector<uint8_t> Morph(const std::vector<uint8_t>& cells, bool dilate) const;
   int64_t Index(int x, int y, int z) const {
     return (static_cast<int64_t>(z) * size_.y() + y) * size_.x() + x;
   }

@@ -71,10 +71,42 @@ TEST(RayFreeSpaceTest, AFanOfRaysIsFreeInsideAndNotBelowItsPoints) {
   EXPECT_LT(space->FreeVolumeM3(), 214.0);
 }
 
+TEST(RayFreeSpaceTest, ClosingFillsTheGapsBetweenSparseRays) {
+  // Points 1 m apart: near the ground the rays are ~1 m apart, two cells,
+  // so without closing the erosion leaves almost nothing there; closing by
+  // one cell bridges them.
+  ColmapModel model;
+  ASSERT_TRUE(model.AddCamera(1, Camera::FromHorizontalFov(100, 100, 1.5)).ok());
+  ASSERT_TRUE(model
+                  .AddImage({.image_id = 1,
+                             .name = "a.png",
+                             .camera_id = 1,
+                             .cam_from_world = {.translation = Eigen::Vector3d(0, 0, -10)}})
+                  .ok());
+  uint64_t id = 1;
+  for (int i = -4; i <= 4; ++i) {
+    for (int j = -4; j <= 4; ++j) {
+      ColmapPoint3d point{.point3d_id = id++, .xyz = Eigen::Vector3d(i, j, 0)};
+      point.track.push_back({.image_id = 1, .point2d_idx = 0});
+      ASSERT_TRUE(model.AddPoint3d(point).ok());
+    }
+  }
+  StatusOr<RayFreeSpace> open = RayFreeSpace::Build(model, kBounds);
+  StatusOr<RayFreeSpace> closed = RayFreeSpace::Build(model, kBounds, {.closing_cells = 1});
+  ASSERT_TRUE(open.ok() && closed.ok());
+  EXPECT_FALSE(open->IsKnownFree({1.6, 1.6, 2.0}));
+  EXPECT_TRUE(closed->IsKnownFree({1.6, 1.6, 2.0}));
+  EXPECT_GT(closed->num_free_cells(), 2 * open->num_free_cells());
+  // Closing never reaches past the fan: nothing below the ground points.
+  EXPECT_FALSE(closed->IsKnownFree({0.2, 0.2, -0.6}));
+}
+
 TEST(RayFreeSpaceTest, BadInputIsNamed) {
   const ColmapModel model = FanModel(0.0);
   EXPECT_THAT(RayFreeSpace::Build(model, kBounds, {.resolution_m = 0}).status().message(),
               HasSubstr("RayFreeSpaceOptions::resolution_m = 0"));
+  EXPECT_THAT(RayFreeSpace::Build(model, kBounds, {.closing_cells = -1}).status().message(),
+              HasSubstr("RayFreeSpaceOptions::closing_cells = -1"));
   EXPECT_THAT(RayFreeSpace::Build(model, kBounds, {.erosion_cells = 9}).status().message(),
               HasSubstr("RayFreeSpaceOptions::erosion_cells = 9"));
   EXPECT_THAT(RayFreeSpace::Build(model, Eigen::AlignedBox3d()).status().message(),
