@@ -104,7 +104,8 @@ Status Run(const ScanArgs& args) {
   ASSIGN_OR_RETURN(const ScanResult result, RunScan(options, out));
   std::string table = "iteration  step     seconds\n";  // (r): done by an earlier run
   for (const ScanStepTime& t : result.times) {
-    table += fmt::format("{:>9}  {:<7} {:>8}\n", t.iteration, t.step,
+    table += fmt::format("{:>9}  {:<7} {:>8}\n",
+                         t.iteration < 0 ? std::string("qgc") : std::to_string(t.iteration), t.step,
                          fmt::format("{:.1f}{}", t.seconds, t.resumed ? " (r)" : ""));
   }
   std::printf("%s", table.c_str());

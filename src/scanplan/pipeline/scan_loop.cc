@@ -630,6 +630,22 @@ Status ScanRun::BaselineQgc() {
   const int budget = result_.photos - survey_photos;
   if (budget < 2) return OkStatus();  // the loop stopped after the survey: nothing to compare
   const fs::path mission_path = dir / "mission.json";
+  if (fs::exists(mission_path)) {
+    // Planned for another photo count (the loop ran further since): the
+    // baseline is derived data, measured again from scratch.
+    ASSIGN_OR_RETURN(const Mission old, ReadMission(mission_path));
+    const ordered_json& o = old.metadata;
+    const bool same = o.contains("options") && o.at("options").contains("target_photos") &&
+                      o.at("options").at("target_photos") == budget;
+    if (!same) {
+      LogInfo("scan: baseline_qgc was planned for another photo count; planning it again");
+      std::error_code removed;
+      fs::remove_all(dir, removed);
+      if (removed) {
+        return InternalError(fmt::format("{}: cannot remove: {}", dir.string(), removed.message()));
+      }
+    }
+  }
   const bool planned = fs::exists(mission_path);
   if (!planned) {
     // The footprint and heights from the survey's model, as a user would

@@ -268,11 +268,12 @@ Status WriteScanReport(const ScanOptions& options, const ScanResult& result, con
   md += " total |\n|---:|";
   for (size_t k = 0; k <= steps.size(); ++k) md += "---:|";
   md += "\n";
-  for (const ScanIteration& it : result.per_iteration) {
-    md += fmt::format("| {} |", it.iteration);
+  // One row: the seconds of `iteration`'s steps (-1: the baseline).
+  auto row = [&](const std::string& label, int iteration) {
+    md += "| " + label + " |";
     double total = 0.0;
     for (const std::string& s : steps) {
-      const auto found = seconds.find({it.iteration, s});
+      const auto found = seconds.find({iteration, s});
       if (found == seconds.end()) {
         md += " |";
       } else {
@@ -281,7 +282,10 @@ Status WriteScanReport(const ScanOptions& options, const ScanResult& result, con
       }
     }
     md += fmt::format(" {:.1f} |\n", total);
-  }
+  };
+  for (const ScanIteration& it : result.per_iteration)
+    row(std::to_string(it.iteration), it.iteration);
+  if (result.baseline_qgc) row("QGroundControl-like", -1);
   md +=
       "\nFly = rendering the photos and checking every segment against the ground truth; "
       "eval = the coverage figure; recon = COLMAP (features, matching, triangulation) and the "
