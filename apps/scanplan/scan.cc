@@ -38,6 +38,7 @@ struct ScanArgs {
   double min_coverage_gain = ScanOptions{}.min_coverage_gain;
   int max_features = ReconOptions{}.max_num_features;
   bool no_baseline = false;
+  bool compare_thesis = false;
   uint64_t seed = 1;
   std::string out = "scan";
 };
@@ -99,6 +100,7 @@ Status Run(const ScanArgs& args) {
   options.min_coverage_gain = args.min_coverage_gain;
   options.recon.max_num_features = args.max_features;
   options.baseline_qgc = !args.no_baseline;
+  options.compare_thesis = args.compare_thesis;
   options.seed = args.seed;
 
   ASSIGN_OR_RETURN(const ScanResult result, RunScan(options, out));
@@ -119,6 +121,15 @@ Status Run(const ScanArgs& args) {
         it.iteration, it.total_photos, it.flights, it.length_m, it.time_s / 60.0,
         it.min_clearance_m, 100.0 * it.covered_of_coverable, 100.0 * it.single_view_of_coverable,
         it.points, 100.0 * it.completeness_10cm);
+  }
+  if (result.thesis) {
+    const ScanIteration& t = result.thesis->per_iteration.back();
+    figures += fmt::format(
+        "{:>9}  {:>6}  {:>7}  {:>8.0f}  {:>8.1f}  {:>11.2f}  {:>8.1f}  {:>7.1f}  "
+        "{:>6}  {:>10.1f}\n",
+        "thesis", t.total_photos, t.flights, t.length_m, t.time_s / 60.0, t.min_clearance_m,
+        100.0 * t.covered_of_coverable, 100.0 * t.single_view_of_coverable, t.points,
+        100.0 * t.completeness_10cm);
   }
   if (result.baseline_qgc) {
     const ScanIteration& q = *result.baseline_qgc;
@@ -174,6 +185,8 @@ Command RegisterScan(CLI::App& app) {
       ->capture_default_str();
   sub->add_option("--max-features", args->max_features, "SIFT features per photo (COLMAP)")
       ->capture_default_str();
+  sub->add_flag("--compare-thesis", args->compare_thesis,
+                "Also run the loop with the thesis's choices from the same survey (in OUT/thesis)");
   sub->add_flag("--no-baseline", args->no_baseline,
                 "Skip the QGroundControl-like baseline (survey + structure scan, as many photos)");
   sub->add_option("--seed", args->seed, "Seed of the scene and the planners")

@@ -744,6 +744,34 @@ StatusOr<ScanResult> RunScan(const ScanOptions& options, const fs::path& work) {
   RETURN_IF_ERROR(CheckOrWriteFingerprint(options, work));
   ScanRun run(options, work, *renderer, survey_height);
   ASSIGN_OR_RETURN(ScanResult result, run.Run());
+  if (options.compare_thesis && options.method != "thesis") {
+    // The thesis's loop from the same survey: its own folder and COLMAP
+    // database (photo names repeat across the two), iteration 0 copied.
+    const fs::path sub = work / "thesis";
+    if (!fs::exists(sub / "iter_00" / "report.json")) {
+      fs::remove_all(sub / "iter_00", error);
+      fs::create_directories(sub / "photos", error);
+      if (!error)
+        fs::copy(IterationDir(work, 0), sub / "iter_00", fs::copy_options::recursive, error);
+      if (!error) {
+        fs::copy(IterationDir(work, 0) / "flight" / "images", sub / "photos",
+                 fs::copy_options::overwrite_existing, error);
+      }
+      if (error) {
+        return InternalError(
+            fmt::format("{}: cannot copy the survey in: {}", sub.string(), error.message()));
+      }
+    }
+    ScanOptions thesis = options;
+    thesis.method = "thesis";
+    thesis.compare_thesis = false;
+    thesis.baseline_qgc = false;
+    thesis.write_report = false;
+    ASSIGN_OR_RETURN(const ScanResult compared, RunScan(thesis, sub));
+    result.thesis = ScanResult::Comparison{.iterations = compared.iterations,
+                                           .stopped = compared.stopped,
+                                           .per_iteration = compared.per_iteration};
+  }
   RETURN_IF_ERROR(WriteFileAtomically(work / "report.json", ResultJson(result).dump(2) + "\n"));
   if (options.write_report) RETURN_IF_ERROR(WriteScanReport(options, result, work, *renderer));
   return result;

@@ -21,6 +21,8 @@
 //   baseline_qgc/             with baseline_qgc: the survey's photos plus a
 //                             QGroundControl-like Structure Scan with as many
 //                             photos as the loop took; same layout and figures
+//   thesis/                   with compare_thesis: the loop again with the
+//                             thesis's choices, from a copy of iter_00
 //   report.md, figures/       the report: tables and rendered figures
 //
 // Stopping. After each iteration's reconstruction the loop stops when the
@@ -90,6 +92,9 @@ struct ScanOptions {
   // photos (the survey plus a Structure Scan, mission/structure_scan.h) in
   // baseline_qgc/, and measure it the same way.
   bool baseline_qgc = false;
+  // After the loop, run it again with method "thesis" from the same survey
+  // (thesis/, its own work folder; the survey's iteration copied in).
+  bool compare_thesis = false;
   // Write report.md and its figures (pipeline/scan_report.h) at the end.
   bool write_report = true;
   uint64_t seed = 1;
@@ -141,6 +146,13 @@ struct ScanResult {
   std::vector<ScanIteration> per_iteration;  // 0 = the survey
   // The QGroundControl-like capture (iteration -1), when flown.
   std::optional<ScanIteration> baseline_qgc;
+  // The thesis method's loop from the same survey, when compared.
+  struct Comparison {
+    int iterations = 0;
+    std::string stopped;
+    std::vector<ScanIteration> per_iteration;
+  };
+  std::optional<Comparison> thesis;
   // Why the loop stopped: "target coverage met", "coverage stopped
   // improving", "no views", "max iterations".
   std::string stopped;

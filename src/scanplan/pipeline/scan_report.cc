@@ -199,48 +199,68 @@ Status WriteScanReport(const ScanOptions& options, const ScanResult& result, con
       "measured\"). Single-view: inside one photo's frustum and range. Accuracy: the sparse "
       "points' distance to the ground truth; completeness: ground-truth samples within 10 cm "
       "of the preview mesh.\n\n";
-  if (result.baseline_qgc) {
-    // Side by side: the loop's totals (every flight after the survey summed)
-    // and the baseline's (the same survey plus its structure scan).
-    const ScanIteration& q = *result.baseline_qgc;
-    const ScanIteration& s0 = result.per_iteration.front();
-    double length = 0.0, time = 0.0;
-    int flights = 0;
-    double min_clearance = std::numeric_limits<double>::infinity();
-    for (const ScanIteration& it : result.per_iteration) {
-      length += it.length_m;
-      time += it.time_s;
-      flights += it.flights;
-      min_clearance = std::min(min_clearance, it.min_clearance_m);
+  if (result.baseline_qgc || result.thesis) {
+    // Side by side, totals of every flight including the survey.
+    struct Row {
+      std::string name;
+      int photos = 0, flights = 0;
+      double length_m = 0.0, time_s = 0.0;
+      double min_clearance_m = std::numeric_limits<double>::infinity();
+      const ScanIteration* last = nullptr;
+    };
+    auto loop_row = [](std::string name, const std::vector<ScanIteration>& iterations) {
+      Row row{.name = std::move(name), .last = &iterations.back()};
+      row.photos = iterations.back().total_photos;
+      for (const ScanIteration& it : iterations) {
+        row.flights += it.flights;
+        row.length_m += it.length_m;
+        row.time_s += it.time_s;
+        row.min_clearance_m = std::min(row.min_clearance_m, it.min_clearance_m);
+      }
+      return row;
+    };
+    std::vector<Row> rows = {loop_row("scanplan (" + options.method + ")", result.per_iteration)};
+    if (result.thesis) {
+      rows.push_back(
+          loop_row(fmt::format("thesis method ({} iteration{})", result.thesis->iterations,
+                               result.thesis->iterations == 1 ? "" : "s"),
+                   result.thesis->per_iteration));
+    }
+    if (result.baseline_qgc) {
+      const ScanIteration& q = *result.baseline_qgc;
+      const ScanIteration& s0 = result.per_iteration.front();
+      rows.push_back({.name = "QGroundControl-like",
+                      .photos = q.total_photos,
+                      .flights = s0.flights + q.flights,
+                      .length_m = s0.length_m + q.length_m,
+                      .time_s = s0.time_s + q.time_s,
+                      .min_clearance_m = std::min(s0.min_clearance_m, q.min_clearance_m),
+                      .last = &q});
     }
     md +=
-        "## Against a QGroundControl-like capture\n\n"
-        "The same survey, then a Structure Scan (rings around the structure's footprint at "
-        "the target GSD's distance, camera level, bottom to top) with as many photos as the "
-        "loop took after its survey.\n\n";
-    md +=
+        "## Against other captures\n\n"
+        "Thesis method: the same loop with the thesis's own choices (random view pairs per "
+        "cluster, A* legs, the MST tour), from the same survey. QGroundControl-like: the same "
+        "survey, then a Structure Scan (rings around the structure's footprint at the target "
+        "GSD's distance, camera level, bottom to top) with at most as many photos as the loop "
+        "took after its survey. All figures include the survey.\n\n"
         "| capture | photos | flights | length (m) | time (min) | min clearance (m) | covered % "
         "| single-view % | points | accuracy median (cm) | completeness 10 cm % |\n"
         "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n";
-    md += fmt::format(
-        "| scanplan ({}) | {} | {} | {:.0f} | {:.1f} | {:.2f} | {} | {} | {} | "
-        "{:.2f} | {} |\n",
-        options.method, final_it.total_photos, flights, length, time / 60.0, min_clearance,
-        Percent(final_it.covered_of_coverable), Percent(final_it.single_view_of_coverable),
-        final_it.points, 100.0 * final_it.accuracy_median_m, Percent(final_it.completeness_10cm));
-    md += fmt::format(
-        "| QGroundControl-like | {} | {} | {:.0f} | {:.1f} | {:.2f} | {} | {} | {} | "
-        "{:.2f} | {} |\n\n",
-        q.total_photos, s0.flights + q.flights, s0.length_m + q.length_m,
-        (s0.time_s + q.time_s) / 60.0, std::min(s0.min_clearance_m, q.min_clearance_m),
-        Percent(q.covered_of_coverable), Percent(q.single_view_of_coverable), q.points,
-        100.0 * q.accuracy_median_m, Percent(q.completeness_10cm));
-    if (q.min_clearance_m < 1.0) {
+    for (const Row& r : rows) {
       md += fmt::format(
-          "**The baseline's rings came within {:.2f} m of the ground truth** (less "
-          "than the 1 m the loop's flights keep): a Structure Scan trusts the "
-          "polygon drawn around the structure.\n\n",
-          q.min_clearance_m);
+          "| {} | {} | {} | {:.0f} | {:.1f} | {:.2f} | {} | {} | {} | {:.2f} | {} |\n", r.name,
+          r.photos, r.flights, r.length_m, r.time_s / 60.0, r.min_clearance_m,
+          Percent(r.last->covered_of_coverable), Percent(r.last->single_view_of_coverable),
+          r.last->points, 100.0 * r.last->accuracy_median_m, Percent(r.last->completeness_10cm));
+    }
+    md += "\n";
+    if (result.baseline_qgc && result.baseline_qgc->min_clearance_m < 1.0) {
+      md += fmt::format(
+          "**The Structure Scan's rings came within {:.2f} m of the ground truth** (less than "
+          "the 1 m the loop's flights keep): it trusts the polygon drawn around the "
+          "structure.\n\n",
+          result.baseline_qgc->min_clearance_m);
     }
   }
   md += "## Figures\n\n";
