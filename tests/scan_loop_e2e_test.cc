@@ -12,6 +12,8 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include <unistd.h>
+
 #include "scanplan/io/file_util.h"
 #include "scanplan/io/obj_writer.h"
 #include "scanplan/pipeline/scan_loop.h"
@@ -32,7 +34,9 @@ std::string Slurp(const fs::path& path) {
 class ScanLoopE2eTest : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
-    dir_ = new fs::path(fs::temp_directory_path() / "scanplan_scan_loop_e2e");
+    // One folder per process: a Release and a sanitizer build may run at once.
+    dir_ = new fs::path(fs::temp_directory_path() /
+                        ("scanplan_scan_loop_e2e_" + std::to_string(::getpid())));
     fs::remove_all(*dir_);
     fs::create_directories(*dir_);
     StatusOr<Scene> scene = BuildScene(SceneKind::kBlock, SceneOptions{.seed = 1});
@@ -78,9 +82,13 @@ TEST_F(ScanLoopE2eTest, ImprovesCoverageSafelyAndResumesToTheSameFiles) {
   EXPECT_GT(first.new_photos, 0);
   EXPECT_EQ(first.total_photos, survey.total_photos + first.new_photos);
   EXPECT_EQ(result->photos, first.total_photos);
-  // Every flight kept the drone radius plus margin (1 m) from the truth.
+  // The reports carry the simulator's check: the drone radius plus margin
+  // (1 m) required, and each flight's closest approach to the truth (a
+  // violation would have failed the run).
   for (const ScanIteration& it : result->per_iteration) {
+    EXPECT_EQ(it.json.at("flight").at("required_clearance_m"), 1.0);
     EXPECT_GE(it.min_clearance_m, 1.0) << "iteration " << it.iteration;
+    EXPECT_LT(it.min_clearance_m, 40.0) << "a real distance, not a placeholder";
     EXPECT_GT(it.points, 0);
   }
   for (const char* file :
@@ -109,14 +117,22 @@ TEST_F(ScanLoopE2eTest, ImprovesCoverageSafelyAndResumesToTheSameFiles) {
   for (const auto& entry : fs::directory_iterator(killed / "photos")) {
     if (entry.path().filename().string().rfind("i01_", 0) == 0) fs::remove(entry.path());
   }
-  std::ofstream(killed / "iter_01" / "mission.json.tmp") << "{\"format\": \"scanpl";
+  // What a kill mid-write leaves: the atomic writer's temporary file (never
+  // read), and a flight folder whose report exists but whose poses were not
+  // all written (flown again).
+  std::ofstream(killed / "iter_01" / "mission.tmp-99999.json") << "{\"format\": \"scanpl";
+  fs::create_directories(killed / "iter_01" / "flight" / "sparse");
+  fs::copy_file(whole / "iter_01" / "flight" / "flight_report.json",
+                killed / "iter_01" / "flight" / "flight_report.json");
+  fs::copy_file(whole / "iter_01" / "flight" / "sparse" / "cameras.txt",
+                killed / "iter_01" / "flight" / "sparse" / "cameras.txt");
   ScanOptions kill = *options_;
   kill.after_step = [](int iteration, std::string_view step) {
     return iteration == 1 && step == "plan" ? CancelledError("killed") : OkStatus();
   };
   StatusOr<ScanResult> stopped = RunScan(kill, killed);
   EXPECT_EQ(stopped.status().code(), StatusCode::kCancelled);
-  EXPECT_FALSE(fs::exists(killed / "iter_01" / "flight"));
+  EXPECT_FALSE(fs::exists(killed / "iter_01" / "flight" / "sparse" / "images.txt"));
   EXPECT_EQ(Slurp(killed / "iter_01" / "mission.json"), Slurp(whole / "iter_01" / "mission.json"));
   StatusOr<ScanResult> resumed = RunScan(*options_, killed);
   ASSERT_TRUE(resumed.ok()) << resumed.status().ToString();
@@ -134,6 +150,7 @@ TEST_F(ScanLoopE2eTest, ImprovesCoverageSafelyAndResumesToTheSameFiles) {
     EXPECT_EQ(Slurp(killed / file), Slurp(whole / file)) << file;
   }
   EXPECT_EQ(resumed->photos, result->photos);
+  ASSERT_EQ(resumed->per_iteration.size(), 2u);
   EXPECT_NEAR(resumed->per_iteration[1].covered_of_coverable, first.covered_of_coverable, 1e-12);
 
   // A third run over the finished folder does nothing again.

@@ -38,6 +38,8 @@ struct ScanArgs {
   double min_coverage_gain = ScanOptions{}.min_coverage_gain;
   int max_features = ReconOptions{}.max_num_features;
   bool no_baseline = false;
+  int free_space_closing = RayFreeSpaceOptions{}.closing_cells;
+  int free_space_erosion = RayFreeSpaceOptions{}.erosion_cells;
   bool compare_thesis = false;
   uint64_t seed = 1;
   std::string out = "scan";
@@ -100,6 +102,8 @@ Status Run(const ScanArgs& args) {
   options.min_coverage_gain = args.min_coverage_gain;
   options.recon.max_num_features = args.max_features;
   options.baseline_qgc = !args.no_baseline;
+  options.free_space.closing_cells = args.free_space_closing;
+  options.free_space.erosion_cells = args.free_space_erosion;
   options.compare_thesis = args.compare_thesis;
   options.seed = args.seed;
 
@@ -184,6 +188,12 @@ Command RegisterScan(CLI::App& app) {
                   "Stop when an iteration adds less coverage than this fraction")
       ->capture_default_str();
   sub->add_option("--max-features", args->max_features, "SIFT features per photo (COLMAP)")
+      ->capture_default_str();
+  sub->add_option("--free-space-closing", args->free_space_closing,
+                  "Known free space: closing of the lines of sight, cells of 0.5 m")
+      ->capture_default_str();
+  sub->add_option("--free-space-erosion", args->free_space_erosion,
+                  "Known free space: margin from points and unseen space, cells of 0.5 m")
       ->capture_default_str();
   sub->add_flag("--compare-thesis", args->compare_thesis,
                 "Also run the loop with the thesis's choices from the same survey (in OUT/thesis)");

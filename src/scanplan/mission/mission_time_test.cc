@@ -5,7 +5,7 @@
 namespace scanplan {
 namespace {
 
-FlightTimeModel Model() {
+StatusOr<FlightTimeModel> Model() {
   // No turn stops' ambiguity: 10 m/s, 10 m/s^2 horizontally and vertically.
   StatusOr<FlightTimeModel> model = FlightTimeModel::Create({.cruise_speed_mps = 10.0,
                                                              .horizontal_acceleration_mps2 = 10.0,
@@ -16,12 +16,13 @@ FlightTimeModel Model() {
                                                              .photo_time_s = 1.0,
                                                              .takeoff_time_s = 5.0,
                                                              .landing_time_s = 7.0});
-  EXPECT_TRUE(model.ok());
-  return *model;
+  return model;
 }
 
 TEST(MissionTimeTest, HoldsSplitTheRunAndAddTheirTime) {
-  const FlightTimeModel model = Model();
+  const StatusOr<FlightTimeModel> made = Model();
+  ASSERT_TRUE(made.ok()) << made.status().ToString();
+  const FlightTimeModel& model = *made;
   Mission mission;
   Waypoint a{.position_in_enu = {100, 0, 0}, .capture = true, .hold_s = 2.0};
   Waypoint b{.position_in_enu = {100, 0, 0}};

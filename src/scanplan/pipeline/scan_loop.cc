@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <limits>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <optional>
@@ -37,10 +38,6 @@ using nlohmann::ordered_json;
 
 constexpr std::string_view kScanFormat = "scanplan-scan";
 
-fs::path IterationDir(const fs::path& work, int iteration) {
-  return work / fmt::format("iter_{:02d}", iteration);
-}
-
 // What a work folder was started with: a folder is resumed only with the
 // same (max_iterations may grow).
 ordered_json Fingerprint(const ScanOptions& options) {
@@ -62,7 +59,16 @@ ordered_json Fingerprint(const ScanOptions& options) {
         {"gsd_m_per_px", options.survey.gsd_m_per_px ? ordered_json(*options.survey.gsd_m_per_px)
                                                      : ordered_json(nullptr)},
         {"front_overlap", options.survey.front_overlap},
-        {"side_overlap", options.survey.side_overlap}}},
+        {"side_overlap", options.survey.side_overlap},
+        {"ground_height_m", options.survey.ground_height_m},
+        {"speed_mps", options.survey.speed_mps},
+        {"sweep_heading_deg", options.survey.sweep_heading_deg
+                                  ? ordered_json(*options.survey.sweep_heading_deg)
+                                  : ordered_json(nullptr)},
+        {"margin_footprints", options.survey.margin_footprints},
+        {"oblique", options.survey.oblique},
+        {"oblique_pitch_deg", options.survey.oblique_pitch_deg},
+        {"orbit", options.survey.orbit}}},
       {"target_gsd_m_per_px", options.target_gsd_m_per_px},
       {"clearance_m", options.clearance_m},
       {"method", options.method},
@@ -75,7 +81,10 @@ ordered_json Fingerprint(const ScanOptions& options) {
         {"erosion_cells", options.free_space.erosion_cells}}},
       {"recon",
        {{"max_image_size", options.recon.max_image_size},
-        {"max_num_features", options.recon.max_num_features}}},
+        {"max_num_features", options.recon.max_num_features},
+        {"mode", static_cast<int>(options.recon.mode)},
+        {"matching", static_cast<int>(options.recon.matching)},
+        {"min_registered_fraction", options.recon.min_registered_fraction}}},
       {"seed", options.seed},
   };
 }
@@ -169,6 +178,18 @@ Polygon2d FlightRoi(const Polygon2d& roi, const Eigen::Vector3d& home, double ma
 
 }  // namespace
 
+fs::path ScanIterationDir(const fs::path& work, int iteration) {
+  return work / fmt::format("iter_{:02d}", iteration);
+}
+
+CoverageOptions ScanCoverageOptions(const ScanOptions& options) {
+  return CoverageOptions{.target_gsd_m_per_px = options.target_gsd_m_per_px,
+                         .sampling = {.density_per_m2 = 1.0 / (options.coverage_spacing_m *
+                                                               options.coverage_spacing_m),
+                                      .seed = options.seed},
+                         .clearance_m = options.clearance_m};
+}
+
 Status ScanOptions::Check() const {
   if (scene.empty()) return InvalidArgumentError("ScanOptions::scene is empty: name a scene mesh");
   RETURN_IF_ERROR(camera.Validate().WithContext("ScanOptions::camera"));
@@ -240,6 +261,21 @@ Status CheckSceneSetup(const ScanOptions& options, const TriangleMesh& scene,
   // A ray from just above home upwards: the climb to the survey height.
   constexpr double kLiftM = 0.05;
   const RayHit hit = caster.Intersect(home, Eigen::Vector3d::UnitZ(), kLiftM, climb);
+  // The planner counts the column within 1 m of the climb as known free
+  // (the survey flew it), so the climb must keep 1 m plus the simulator's
+  // 1 m check from everything once off the ground.
+  constexpr double kColumnClearanceM = 2.0;
+  // (Half a metre higher than that: the ground under home is exactly 2 m off.)
+  const Eigen::Vector3d off_ground = home + Eigen::Vector3d(0, 0, kColumnClearanceM + 0.5);
+  const Eigen::Vector3d top =
+      home + Eigen::Vector3d(0, 0, std::max(climb, kColumnClearanceM + 0.5));
+  if (!hit.hit && !caster.SegmentKeepsClearance(off_ground, top, kColumnClearanceM)) {
+    return InvalidArgumentError(fmt::format(
+        "home ({:.2f}, {:.2f}, {:.2f}) is too close to the scene's geometry: the vertical climb "
+        "from {:.1f} m to {:.1f} m must keep {:g} m from {}; give a --home on open ground",
+        home.x(), home.y(), home.z(), off_ground.z(), top.z(), kColumnClearanceM,
+        options.scene.string()));
+  }
   if (hit.hit) {
     return InvalidArgumentError(fmt::format(
         "home ({:.2f}, {:.2f}, {:.2f}) is under or inside the scene's geometry: {} has a surface "
@@ -248,6 +284,17 @@ Status CheckSceneSetup(const ScanOptions& options, const TriangleMesh& scene,
         home.x(), home.y(), home.z(), options.scene.string(), hit.distance, home.z() + climb));
   }
   return OkStatus();
+}
+
+// Whether `flight_dir` holds a finished flight of `mission`: its report and
+// a readable model of true poses with one image per capture. FlyMission
+// writes the report before rendering and the model last, file by file, so a
+// kill in between leaves something this rejects (the flight is then flown
+// again, overwriting it).
+bool FlightDone(const fs::path& flight_dir, const Mission& mission) {
+  if (!fs::exists(flight_dir / "flight_report.json")) return false;
+  const StatusOr<ColmapModel> model = ReadColmapModel(flight_dir / "sparse");
+  return model.ok() && model->images.size() == mission.NumCaptures();
 }
 
 // Reads a JSON file written by this loop.
@@ -270,24 +317,30 @@ StatusOr<ScanIteration> ParseIteration(ordered_json json, const fs::path& path) 
     auto sub = [&](const char* key) -> const ordered_json& {
       return r.Has(key) ? r.Child(key) : kEmpty;
     };
-    it.iteration = static_cast<int>(r.Number("iteration"));
-    it.new_photos = static_cast<int>(r.Number("new_photos"));
-    it.total_photos = static_cast<int>(r.Number("total_photos"));
+    it.iteration = r.Int("iteration", -2);
+    it.new_photos = r.Int("new_photos", -1);
+    it.total_photos = r.Int("total_photos", -1);
     FieldReader flight(sub("flight"), r.Path("flight"), source);
-    it.flights = static_cast<int>(flight.Number("flights"));
+    it.flights = flight.Int("flights", -1);
     it.length_m = flight.Number("length_m");
     it.time_s = flight.Number("time_s");
-    it.min_clearance_m = flight.Number("min_clearance_m", 0.0);
+    // null: a mission without segments (no distance to report).
+    it.min_clearance_m = flight.Number("min_clearance_m", std::numeric_limits<double>::quiet_NaN());
     FieldReader coverage(sub("coverage"), r.Path("coverage"), source);
     it.covered_of_coverable = coverage.Number("covered_of_coverable");
     it.single_view_of_coverable = coverage.Number("single_view_of_coverable");
     it.seen_of_coverable = coverage.Number("seen_of_coverable");
     FieldReader model(sub("model"), r.Path("model"), source);
-    it.points = static_cast<int64_t>(model.Number("points"));
+    const double points = model.Number("points");
+    if (!(points >= 0.0 && points <= 1e15)) model.Fail(model.Path("points"), "must be a count");
+    it.points = static_cast<int64_t>(points);
     it.accuracy_mean_m = model.Number("accuracy_mean_m");
     it.accuracy_median_m = model.Number("accuracy_median_m");
     it.completeness_5cm = model.Number("completeness_5cm");
     it.completeness_10cm = model.Number("completeness_10cm");
+    if (it.new_photos < 0 || it.total_photos < 0 || it.flights < 0) {
+      r.Fail("photos and flights", "must be counts (>= 0)");
+    }
     RETURN_IF_ERROR(r.status());
     RETURN_IF_ERROR(flight.status());
     RETURN_IF_ERROR(coverage.status());
@@ -313,7 +366,7 @@ class ScanRun {
   StatusOr<ScanResult> Run();
 
  private:
-  fs::path Dir(int it) const { return IterationDir(work_, it); }
+  fs::path Dir(int it) const { return ScanIterationDir(work_, it); }
   // Records a step's time (0 when resumed) and calls the after_step hook.
   Status Step(int it, const char* name, bool resumed);
 
@@ -354,6 +407,11 @@ Status ScanRun::Step(int it, const char* name, bool resumed) {
     step_times_ = ordered_json::object();
     if (fs::exists(path)) {
       ASSIGN_OR_RETURN(step_times_, ReadJson(path, "step times"));
+      if (!step_times_.is_object()) {
+        return DataLossError(fmt::format(
+            "{}: must be an object of \"NN/step\": seconds; delete it to start the times afresh",
+            path.string()));
+      }
     }
   }
   const std::string key = fmt::format("{:02d}/{}", it, name);
@@ -454,7 +512,9 @@ Status ScanRun::Plan(int it) {
     mission_options.zone.clearance_m = options_.clearance_m;
     mission_options.region = region;
     mission_options.tour.seed = options_.seed;
-    mission_options.tour.time_limit_s = 10.0;  // a cap: the round limit decides
+    // No time limit: the round limit ends the search, so the tour does not
+    // depend on the machine's speed.
+    mission_options.tour.time_limit_s = 0.0;
     mission_options.max_flight_time_s = options_.max_flight_time_s;
     ASSIGN_OR_RETURN(ViewMissionResult planned,
                      PlanViewMission(*caster, plan, hover_, mission_options, known_free));
@@ -467,8 +527,7 @@ Status ScanRun::Fly(int it) {
   const fs::path mission_path = Dir(it) / "mission.json";
   ASSIGN_OR_RETURN(const Mission mission, ReadMission(mission_path));
   const fs::path flight_dir = Dir(it) / "flight";
-  const bool done =
-      fs::exists(flight_dir / "sparse") && fs::exists(flight_dir / "flight_report.json");
+  const bool done = FlightDone(flight_dir, mission);
   if (!done) {
     FlyOptions fly_options;
     fly_options.check = FlightCheckOptions{.drone_radius_m = 0.5, .margin_m = 0.5};
@@ -491,12 +550,7 @@ Status ScanRun::Evaluate(int it, const fs::path& dir, const ColmapModel& poses) 
   const fs::path path = dir / "eval.json";
   const bool done = fs::exists(path);
   if (!done) {
-    const CoverageOptions coverage_options{
-        .target_gsd_m_per_px = options_.target_gsd_m_per_px,
-        .sampling = {.density_per_m2 =
-                         1.0 / (options_.coverage_spacing_m * options_.coverage_spacing_m),
-                     .seed = options_.seed},
-        .clearance_m = options_.clearance_m};
+    const CoverageOptions coverage_options = ScanCoverageOptions(options_);
     ASSIGN_OR_RETURN(const std::vector<CoverageView> views, CoverageViewsFromModel(poses));
     ASSIGN_OR_RETURN(
         const CoverageResult coverage,
@@ -537,6 +591,20 @@ StatusOr<ScanIteration> ScanRun::Report(int it, const fs::path& dir, const Colma
     ASSIGN_OR_RETURN(const ordered_json flown,
                      ReadJson(dir / "flight" / "flight_report.json", "flight report"));
     ASSIGN_OR_RETURN(const ordered_json coverage, ReadJson(dir / "eval.json", "coverage"));
+    const std::string flown_source = (dir / "flight" / "flight_report.json").string();
+    const std::string coverage_source = (dir / "eval.json").string();
+    FieldReader flown_reader(flown, "", flown_source);
+    const bool has_min = flown_reader.Has("min_clearance_m");
+    const ordered_json min_clearance =
+        has_min ? ordered_json(flown_reader.Number("min_clearance_m")) : ordered_json(nullptr);
+    const double required_clearance = flown_reader.Number("required_clearance_m");
+    FieldReader coverage_reader(coverage, "", coverage_source);
+    for (const char* key :
+         {"covered_of_coverable", "single_view_of_coverable", "seen_of_coverable"}) {
+      coverage_reader.Number(key);
+    }
+    RETURN_IF_ERROR(flown_reader.status());
+    RETURN_IF_ERROR(coverage_reader.status());
     // The model against the ground truth: the sparse points' accuracy and
     // the preview mesh's completeness, on samples every 0.2 m.
     const ReconMetricsOptions metrics_options{
@@ -561,8 +629,8 @@ StatusOr<ScanIteration> ScanRun::Report(int it, const fs::path& dir, const Colma
           {"waypoints", mission.NumWaypoints()},
           {"length_m", time.length_m},
           {"time_s", time.total_s},
-          {"min_clearance_m", flown.value("min_clearance_m", ordered_json(nullptr))},
-          {"required_clearance_m", flown.value("required_clearance_m", 0.0)}}},
+          {"min_clearance_m", min_clearance},
+          {"required_clearance_m", required_clearance}}},
         {"coverage", coverage},
         {"model",
          {{"points", points.num_reconstruction_points},
@@ -616,7 +684,14 @@ StatusOr<ScanResult> ScanRun::Run() {
       break;
     }
   }
-  if (options_.baseline_qgc) RETURN_IF_ERROR(BaselineQgc());
+  if (options_.baseline_qgc) {
+    // The baseline is a comparison: its failure is reported, not the loop's.
+    if (Status status = BaselineQgc(); !status.ok()) {
+      if (status.code() == StatusCode::kCancelled) return status;
+      LogWarning("scan: the QGroundControl-like baseline failed: {}", status.ToString());
+      result_.baseline_error = status.ToString();
+    }
+  }
   return result_;
 }
 
@@ -673,8 +748,7 @@ Status ScanRun::BaselineQgc() {
   RETURN_IF_ERROR(Step(-1, "plan", planned));
   ASSIGN_OR_RETURN(const Mission mission, ReadMission(mission_path));
   const fs::path flight_dir = dir / "flight";
-  const bool flown =
-      fs::exists(flight_dir / "sparse") && fs::exists(flight_dir / "flight_report.json");
+  const bool flown = FlightDone(flight_dir, mission);
   if (!flown) {
     FlyOptions fly_options;
     fly_options.check = FlightCheckOptions{.drone_radius_m = 0.5, .margin_m = 0.5};
@@ -744,6 +818,8 @@ StatusOr<ScanResult> RunScan(const ScanOptions& options, const fs::path& work) {
   RETURN_IF_ERROR(CheckOrWriteFingerprint(options, work));
   ScanRun run(options, work, *renderer, survey_height);
   ASSIGN_OR_RETURN(ScanResult result, run.Run());
+  // The loop's own figures first: nothing after this can lose them.
+  RETURN_IF_ERROR(WriteFileAtomically(work / "report.json", ResultJson(result).dump(2) + "\n"));
   if (options.compare_thesis && options.method != "thesis") {
     // The thesis's loop from the same survey: its own folder and COLMAP
     // database (photo names repeat across the two), iteration 0 copied.
@@ -752,9 +828,9 @@ StatusOr<ScanResult> RunScan(const ScanOptions& options, const fs::path& work) {
       fs::remove_all(sub / "iter_00", error);
       fs::create_directories(sub / "photos", error);
       if (!error)
-        fs::copy(IterationDir(work, 0), sub / "iter_00", fs::copy_options::recursive, error);
+        fs::copy(ScanIterationDir(work, 0), sub / "iter_00", fs::copy_options::recursive, error);
       if (!error) {
-        fs::copy(IterationDir(work, 0) / "flight" / "images", sub / "photos",
+        fs::copy(ScanIterationDir(work, 0) / "flight" / "images", sub / "photos",
                  fs::copy_options::overwrite_existing, error);
       }
       if (error) {
@@ -767,10 +843,18 @@ StatusOr<ScanResult> RunScan(const ScanOptions& options, const fs::path& work) {
     thesis.compare_thesis = false;
     thesis.baseline_qgc = false;
     thesis.write_report = false;
-    ASSIGN_OR_RETURN(const ScanResult compared, RunScan(thesis, sub));
-    result.thesis = ScanResult::Comparison{.iterations = compared.iterations,
-                                           .stopped = compared.stopped,
-                                           .per_iteration = compared.per_iteration};
+    const StatusOr<ScanResult> compared = RunScan(thesis, sub);
+    if (compared.ok()) {
+      result.thesis = ScanResult::Comparison{.iterations = compared->iterations,
+                                             .stopped = compared->stopped,
+                                             .per_iteration = compared->per_iteration};
+    } else if (compared.status().code() == StatusCode::kCancelled) {
+      return compared.status();
+    } else {
+      // A comparison: its failure is reported, not the loop's.
+      LogWarning("scan: the thesis method's loop failed: {}", compared.status().ToString());
+      result.thesis_error = compared.status().ToString();
+    }
   }
   RETURN_IF_ERROR(WriteFileAtomically(work / "report.json", ResultJson(result).dump(2) + "\n"));
   if (options.write_report) RETURN_IF_ERROR(WriteScanReport(options, result, work, *renderer));

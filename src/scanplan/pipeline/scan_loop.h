@@ -46,6 +46,7 @@
 #include <string_view>
 #include <vector>
 
+#include "scanplan/eval/coverage.h"
 #include "scanplan/geometry/camera.h"
 #include "scanplan/geometry/polygon.h"
 #include "scanplan/mission/survey.h"
@@ -146,6 +147,7 @@ struct ScanResult {
   std::vector<ScanIteration> per_iteration;  // 0 = the survey
   // The QGroundControl-like capture (iteration -1), when flown.
   std::optional<ScanIteration> baseline_qgc;
+  std::string baseline_error;  // why the baseline failed, when it did
   // The thesis method's loop from the same survey, when compared.
   struct Comparison {
     int iterations = 0;
@@ -153,10 +155,19 @@ struct ScanResult {
     std::vector<ScanIteration> per_iteration;
   };
   std::optional<Comparison> thesis;
+  std::string thesis_error;  // why the thesis method's loop failed, when it did
   // Why the loop stopped: "target coverage met", "coverage stopped
   // improving", "no views", "max iterations".
   std::string stopped;
 };
+
+// The folder of iteration `iteration` in a work folder: iter_NN.
+std::filesystem::path ScanIterationDir(const std::filesystem::path& work_dir, int iteration);
+
+// The coverage figure's options of a scan (target GSD, clearance, sample
+// spacing and seed): the loop's eval.json and the report's figures use
+// these, so the two agree.
+CoverageOptions ScanCoverageOptions(const ScanOptions& options);
 
 // Runs (or resumes) the loop in `work_dir`. Errors: options.Check(); a
 // scene that does not load; an ROI with none of the scene's structure in it

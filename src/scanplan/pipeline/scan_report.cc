@@ -21,10 +21,6 @@ namespace {
 
 namespace fs = std::filesystem;
 
-fs::path IterationDir(const fs::path& work, int iteration) {
-  return work / fmt::format("iter_{:02d}", iteration);
-}
-
 // Distinct colours for the iterations' flights (display RGB).
 Eigen::Vector3f IterationColor(int iteration) {
   static const Eigen::Vector3f kColors[] = {{0.10f, 0.45f, 0.85f}, {0.90f, 0.35f, 0.05f},
@@ -48,12 +44,7 @@ StatusOr<CoverageResult> CoverageOf(const ScanOptions& options, const Renderer& 
                                     const fs::path& poses) {
   ASSIGN_OR_RETURN(const ColmapModel model, ReadColmapModel(poses));
   ASSIGN_OR_RETURN(const std::vector<CoverageView> views, CoverageViewsFromModel(model));
-  const CoverageOptions coverage_options{
-      .target_gsd_m_per_px = options.target_gsd_m_per_px,
-      .sampling = {.density_per_m2 =
-                       1.0 / (options.coverage_spacing_m * options.coverage_spacing_m),
-                   .seed = options.seed},
-      .clearance_m = options.clearance_m};
+  const CoverageOptions coverage_options = ScanCoverageOptions(options);
   return ComputeCoverage(renderer.scene(), renderer.ray_caster(), views, coverage_options);
 }
 
@@ -104,7 +95,7 @@ Status WriteScanReport(const ScanOptions& options, const ScanResult& result, con
   FigureViewOptions top{.azimuth_deg = 0.0, .elevation_deg = 90.0};
   {
     ASSIGN_OR_RETURN(const CoverageResult survey,
-                     CoverageOf(options, renderer, IterationDir(work, 0) / "poses"));
+                     CoverageOf(options, renderer, ScanIterationDir(work, 0) / "poses"));
     RETURN_IF_ERROR(CoverageFigures(
         survey, box,
         fmt::format("after the survey: {} photos", result.per_iteration[0].total_photos), figures,
@@ -112,7 +103,7 @@ Status WriteScanReport(const ScanOptions& options, const ScanResult& result, con
   }
   if (last > 0) {
     ASSIGN_OR_RETURN(const CoverageResult final_coverage,
-                     CoverageOf(options, renderer, IterationDir(work, last) / "poses"));
+                     CoverageOf(options, renderer, ScanIterationDir(work, last) / "poses"));
     RETURN_IF_ERROR(CoverageFigures(final_coverage, box,
                                     fmt::format("after iteration {}: {} photos", last,
                                                 result.per_iteration.back().total_photos),
@@ -129,7 +120,7 @@ Status WriteScanReport(const ScanOptions& options, const ScanResult& result, con
   Eigen::AlignedBox3d flight_box = box;
   for (const ScanIteration& it : result.per_iteration) {
     ASSIGN_OR_RETURN(const Mission mission,
-                     ReadMission(IterationDir(work, it.iteration) / "mission.json"));
+                     ReadMission(ScanIterationDir(work, it.iteration) / "mission.json"));
     const Eigen::Vector3f color = IterationColor(it.iteration);
     for (const Flight& flight : mission.flights) {
       Polyline3d line{.color = color, .width_px = 2.0f};
@@ -262,6 +253,11 @@ Status WriteScanReport(const ScanOptions& options, const ScanResult& result, con
           "structure.\n\n",
           result.baseline_qgc->min_clearance_m);
     }
+  }
+  for (const auto& [what, error] : {std::pair<std::string, std::string>{
+                                        "The QGroundControl-like baseline", result.baseline_error},
+                                    {"The thesis method's loop", result.thesis_error}}) {
+    if (!error.empty()) md += fmt::format("**{} failed:** {}\n\n", what, error);
   }
   md += "## Figures\n\n";
   md += "![coverage against iteration](figures/coverage_vs_iteration.png)\n\n";

@@ -44,6 +44,7 @@ StatusOr<RayFreeSpace> RayFreeSpace::Build(const ColmapModel& model,
   space.origin_ = bounds.min();
   space.resolution_m_ = options.resolution_m;
   const Eigen::Vector3d extent = bounds.sizes() / options.resolution_m;
+  // (cells.maxCoeff() is checked below before any cast to int.)
   const Eigen::Vector3d cells = extent.array().ceil().max(1.0);
   if (cells.prod() > static_cast<double>(options.max_cells)) {
     return InvalidArgumentError(
@@ -51,8 +52,21 @@ StatusOr<RayFreeSpace> RayFreeSpace::Build(const ColmapModel& model,
                     "RayFreeSpaceOptions::max_cells = {}",
                     cells.x(), cells.y(), cells.z(), options.resolution_m, options.max_cells));
   }
+  if (cells.maxCoeff() > 2e9) {
+    return InvalidArgumentError(fmt::format(
+        "RayFreeSpace::Build: {:.0f} cells along one axis are too many; raise resolution_m",
+        cells.maxCoeff()));
+  }
   space.size_ = cells.cast<int>();
   std::vector<uint8_t> passed(static_cast<size_t>(cells.prod()), 0);
+  const Eigen::AlignedBox3d box(space.origin_,
+                                space.origin_ + space.size_.cast<double>() * options.resolution_m);
+  auto cell_of = [&](const Eigen::Vector3d& p) -> int64_t {
+    const Eigen::Vector3d c = (p - space.origin_) / options.resolution_m;
+    if (!(c.minCoeff() >= 0.0) || (c.array() >= cells.array()).any()) return -1;
+    const Eigen::Vector3i cell = c.array().floor().cast<int>();
+    return space.Index(cell.x(), cell.y(), cell.z());
+  };
 
   const double step = options.resolution_m / 4.0;
   for (const auto& [point_id, point] : model.points3d) {
@@ -63,24 +77,43 @@ StatusOr<RayFreeSpace> RayFreeSpace::Build(const ColmapModel& model,
       const Eigen::Vector3d along = point.xyz - from;
       const double length = along.norm() - options.stop_short_m;
       if (!(length > 0.0) || !std::isfinite(length)) continue;
-      const Eigen::Vector3d direction = along.normalized();
-      const int steps = static_cast<int>(std::ceil(length / step));
-      for (int k = 0; k <= steps; ++k) {
-        const Eigen::Vector3d p =
-            from + direction * std::min(length, static_cast<double>(k) * step);
-        const Eigen::Vector3d c = (p - space.origin_) / options.resolution_m;
-        if (!(c.minCoeff() >= 0.0) || (c.array() >= cells.array()).any()) continue;
-        const Eigen::Vector3i cell = c.array().floor().cast<int>();
-        passed[space.Index(cell.x(), cell.y(), cell.z())] = 1;
+      const Eigen::Vector3d direction = along / along.norm();
+      // The part of the segment inside the grid (slabs), so a point
+      // triangulated far away costs no more than the grid's diagonal.
+      double t0 = 0.0, t1 = length;
+      for (int axis = 0; axis < 3 && t0 <= t1; ++axis) {
+        if (std::abs(direction[axis]) < 1e-12) {
+          if (from[axis] < box.min()[axis] || from[axis] > box.max()[axis]) t1 = -1.0;
+          continue;
+        }
+        double a = (box.min()[axis] - from[axis]) / direction[axis];
+        double b = (box.max()[axis] - from[axis]) / direction[axis];
+        if (a > b) std::swap(a, b);
+        t0 = std::max(t0, a);
+        t1 = std::min(t1, b);
+      }
+      if (!(t0 <= t1)) continue;
+      const int64_t steps = static_cast<int64_t>(std::ceil((t1 - t0) / step));
+      for (int64_t k = 0; k <= steps; ++k) {
+        const double t = std::min(t1, t0 + static_cast<double>(k) * step);
+        const int64_t index = cell_of(from + direction * t);
+        if (index >= 0) passed[index] = 1;
       }
     }
   }
-  // Closing (dilate, then erode, closing_cells times each) fills the
-  // gaps between neighbouring rays; then the margin's erosion.
+  // Closing (dilate, then erode, closing_cells times each) fills the gaps
+  // between neighbouring rays.
   for (int round = 0; round < options.closing_cells; ++round) passed = space.Morph(passed, true);
-  for (int round = 0; round < options.closing_cells + options.erosion_cells; ++round) {
-    passed = space.Morph(passed, false);
+  for (int round = 0; round < options.closing_cells; ++round) passed = space.Morph(passed, false);
+  // The cells holding triangulated points are occupied, whatever the rays
+  // and the closing said: a thin wall or a merlon that rays passed beside is
+  // not free where its own points are. Then the margin's erosion keeps
+  // erosion_cells from them and from everything no ray passed.
+  for (const auto& [point_id, point] : model.points3d) {
+    const int64_t index = cell_of(point.xyz);
+    if (index >= 0) passed[index] = 0;
   }
+  for (int round = 0; round < options.erosion_cells; ++round) passed = space.Morph(passed, false);
   space.num_free_ = std::count(passed.begin(), passed.end(), uint8_t{1});
   space.cells_ = std::move(passed);
   return space;

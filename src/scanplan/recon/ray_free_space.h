@@ -11,9 +11,14 @@
 // the ground either side of a thin wall and on its top) also holds the
 // wall's unobserved body. On the castle the planner then flew through walls
 // the preview mesh lacked (220 segments closer than 1 m to the ground truth,
-// some inside it). A voxel is marked only where a ray itself passed, and
-// erosion keeps only cells whose neighbours were all passed too, so a cell
-// next to anything that blocked every ray is never free.
+// some inside it). A voxel is marked only where a ray itself passed; the
+// voxels holding triangulated points are never free; and erosion keeps only
+// cells whose 26 neighbours (erosion_cells deep) are free too. So a free
+// cell keeps about erosion_cells * resolution_m from every triangulated
+// point and from every region no ray passed (a wall's shadow). Not a
+// guarantee: a textureless obstacle that rays passed beside, with no points
+// of its own, can share a free cell. The simulator checks every flight
+// against the ground truth.
 //
 //   camera *
 //           \ \ \        rays to the points it triangulated
@@ -41,10 +46,15 @@ struct RayFreeSpaceOptions {
   // Closing (dilation then erosion by the 26-neighbourhood, this many
   // times each) fills gaps between neighbouring rays, [0, 8]. A gap wider
   // than 2 closing_cells + 1 cells (a wall's shadow) stays unknown. Off by
-  // default: on the castle's first views closing 1 (0.5 m cells) made 1,302
-  // of 1,545 views reachable instead of 893, but it also closed over the
-  // merlons of the walls, which the preview mesh lacks: 11 segments came
-  // within 0.30 m of the ground truth (none with 0).
+  // default. Measured on the castle's first views (scanplan scan, 0.5 m
+  // cells; views flown of 1,545, closest approach to the ground truth):
+  //   closing 0, erosion 1:   893 views, 1.20 m, no violation (the default)
+  //   closing 0, erosion 2:   415 views, 1.99 m
+  //   closing 1, erosion 1: 1,302 views, 0.30 m, 11 segments under 1 m
+  //   closing 1, erosion 2: 1,241 views, 0.30 m,  9 segments under 1 m
+  //   closing 2, erosion 2: 1,269 views, 0.27 m, 25 segments under 1 m
+  // Closing bridges the shadow of parts of the walls that have no
+  // triangulated points of their own (and that the preview mesh lacks).
   int closing_cells = 0;
   // Erosion by the 26-neighbourhood afterwards, this many times, [0, 8]:
   // the margin from anything that blocked the rays.

@@ -101,6 +101,40 @@ TEST(RayFreeSpaceTest, ClosingFillsTheGapsBetweenSparseRays) {
   EXPECT_FALSE(closed->IsKnownFree({0.2, 0.2, -0.6}));
 }
 
+TEST(RayFreeSpaceTest, TriangulatedPointsAreOccupiedWithTheErosionMargin) {
+  // A point of a thin obstacle (a merlon) at (0.25, 0.25, 5.25) in the
+  // middle of the fan: rays pass all round it, yet its cell is not free,
+  // nor are its 26 neighbours (erosion 1); two cells away is free again.
+  ColmapModel model = FanModel(4.0);
+  ColmapPoint3d merlon{.point3d_id = 999999, .xyz = Eigen::Vector3d(0.25, 0.25, 5.25)};
+  merlon.track.push_back({.image_id = 1, .point2d_idx = 0});
+  ASSERT_TRUE(model.AddPoint3d(merlon).ok());
+  StatusOr<RayFreeSpace> space = RayFreeSpace::Build(model, kBounds);
+  ASSERT_TRUE(space.ok());
+  EXPECT_FALSE(space->IsKnownFree({0.25, 0.25, 5.25}));
+  EXPECT_FALSE(space->IsKnownFree({0.75, 0.25, 5.25}));
+  EXPECT_FALSE(space->IsKnownFree({0.75, 0.75, 4.75}));
+  EXPECT_TRUE(space->IsKnownFree({1.25, 0.25, 5.25}));
+  EXPECT_TRUE(space->IsKnownFree({0.25, 0.25, 6.25}));
+  // Closing does not fill it back.
+  StatusOr<RayFreeSpace> closed = RayFreeSpace::Build(model, kBounds, {.closing_cells = 2});
+  ASSERT_TRUE(closed.ok());
+  EXPECT_FALSE(closed->IsKnownFree({0.25, 0.25, 5.25}));
+  EXPECT_FALSE(closed->IsKnownFree({0.75, 0.25, 5.25}));
+}
+
+TEST(RayFreeSpaceTest, FarPointsAreClippedToTheGrid) {
+  // A point 1e7 m away (near-parallel rays): only the part of its ray inside
+  // the grid is walked.
+  ColmapModel model = FanModel(0.0);
+  ColmapPoint3d far{.point3d_id = 5, .xyz = Eigen::Vector3d(0, 0, -1e7)};
+  far.track.push_back({.image_id = 1, .point2d_idx = 0});
+  ASSERT_TRUE(model.AddPoint3d(far).ok());
+  StatusOr<RayFreeSpace> space = RayFreeSpace::Build(model, kBounds, {.erosion_cells = 0});
+  ASSERT_TRUE(space.ok());
+  EXPECT_TRUE(space->IsKnownFree({0.1, 0.1, -0.8}));  // below the ground point: the far ray
+}
+
 TEST(RayFreeSpaceTest, BadInputIsNamed) {
   const ColmapModel model = FanModel(0.0);
   EXPECT_THAT(RayFreeSpace::Build(model, kBounds, {.resolution_m = 0}).status().message(),
