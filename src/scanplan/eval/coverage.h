@@ -169,7 +169,9 @@ struct CoverageResult {
 StatusOr<std::vector<CoverageView>> CoverageViewsFromModel(const ColmapModel& model);
 
 // Classifies the area samples of `mesh` against `views` (see the file
-// comment). `caster` must be built from `mesh` (it answers the occlusion and
+// comment). `caster` must be built from `mesh`, or from a scene `mesh` is
+// part of (its triangles in a region; then that part is measured, occluded
+// by the whole scene) (it answers the occlusion and
 // clearance queries). Parallel over samples (OpenMP); view candidates per
 // sample come from a KD-tree over the camera centres (radius: the largest
 // GSD range), so the cost is about samples x (views in range) x one ray,

@@ -74,6 +74,7 @@ ordered_json Fingerprint(const ScanOptions& options) {
       {"method", options.method},
       {"max_flight_time_s", options.max_flight_time_s},
       {"coverage_spacing_m", options.coverage_spacing_m},
+      {"coverage_of", "ground truth inside the ROI"},
       {"free_space",
        {{"resolution_m", options.free_space.resolution_m},
         {"stop_short_m", options.free_space.stop_short_m},
@@ -180,6 +181,23 @@ Polygon2d FlightRoi(const Polygon2d& roi, const Eigen::Vector3d& home, double ma
 
 fs::path ScanIterationDir(const fs::path& work, int iteration) {
   return work / fmt::format("iter_{:02d}", iteration);
+}
+
+TriangleMesh ScanTruthInRoi(const TriangleMesh& scene, const Polygon2d& roi) {
+  TriangleMesh part = scene;
+  part.triangles.clear();
+  part.triangle_materials.clear();
+  for (size_t t = 0; t < scene.triangles.size(); ++t) {
+    const Eigen::Vector3i& f = scene.triangles[t];
+    const Eigen::Vector3d centroid =
+        (scene.positions[f[0]] + scene.positions[f[1]] + scene.positions[f[2]]) / 3.0;
+    if (!Contains(roi, centroid.head<2>())) continue;
+    part.triangles.push_back(f);
+    if (!scene.triangle_materials.empty()) {
+      part.triangle_materials.push_back(scene.triangle_materials[t]);
+    }
+  }
+  return part;
 }
 
 CoverageOptions ScanCoverageOptions(const ScanOptions& options) {
@@ -361,6 +379,7 @@ class ScanRun {
         renderer_(renderer),
         thesis_(options.method == "thesis"),
         hover_(options.home + Eigen::Vector3d(0, 0, options.clearance_m + 1.0)),
+        truth_in_roi_(ScanTruthInRoi(renderer.scene(), options.roi)),
         survey_height_m_(survey_height_m) {}
 
   StatusOr<ScanResult> Run();
@@ -392,7 +411,8 @@ class ScanRun {
   // The drone takes off from home and climbs to a hover above it: plans and
   // flights start there.
   const Eigen::Vector3d hover_;
-  const double survey_height_m_;  // ENU z of the survey's flight lines
+  const TriangleMesh truth_in_roi_;  // what coverage and completeness measure
+  const double survey_height_m_;     // ENU z of the survey's flight lines
   ScanResult result_;
   ordered_json step_times_;  // times.json: "NN/step" -> seconds
   ColmapModel all_poses_;
@@ -554,7 +574,7 @@ Status ScanRun::Evaluate(int it, const fs::path& dir, const ColmapModel& poses) 
     ASSIGN_OR_RETURN(const std::vector<CoverageView> views, CoverageViewsFromModel(poses));
     ASSIGN_OR_RETURN(
         const CoverageResult coverage,
-        ComputeCoverage(renderer_.scene(), renderer_.ray_caster(), views, coverage_options));
+        ComputeCoverage(truth_in_roi_, renderer_.ray_caster(), views, coverage_options));
     ordered_json json = CoverageJson(coverage, coverage_options);
     json["views"] = views.size();
     RETURN_IF_ERROR(WriteFileAtomically(path, json.dump(2) + "\n"));
@@ -605,8 +625,9 @@ StatusOr<ScanIteration> ScanRun::Report(int it, const fs::path& dir, const Colma
     }
     RETURN_IF_ERROR(flown_reader.status());
     RETURN_IF_ERROR(coverage_reader.status());
-    // The model against the ground truth: the sparse points' accuracy and
-    // the preview mesh's completeness, on samples every 0.2 m.
+    // The model against the ground truth: the sparse points' accuracy (to
+    // the whole scene) and the preview mesh's completeness (of the part in
+    // the ROI), on samples every 0.2 m.
     const ReconMetricsOptions metrics_options{
         .thresholds_m = {0.05, 0.1, 0.2},
         .sampling = {.density_per_m2 = 25.0, .seed = options_.seed}};
@@ -617,7 +638,7 @@ StatusOr<ScanIteration> ScanRun::Report(int it, const fs::path& dir, const Colma
     ASSIGN_OR_RETURN(const TriangleMesh preview, ReadMesh(dir / "recon" / "preview_mesh.ply",
                                                           MeshReadOptions{.skip_textures = true}));
     ASSIGN_OR_RETURN(const ReconMetrics surface,
-                     EvaluateMesh(renderer_.scene(), preview, metrics_options));
+                     EvaluateMesh(truth_in_roi_, preview, metrics_options));
     const ordered_json json = {
         {"format", "scanplan-scan-iteration"},
         {"version", 1},

@@ -48,6 +48,7 @@
 
 #include "scanplan/eval/coverage.h"
 #include "scanplan/geometry/camera.h"
+#include "scanplan/geometry/mesh.h"
 #include "scanplan/geometry/polygon.h"
 #include "scanplan/mission/survey.h"
 #include "scanplan/recon/ray_free_space.h"
@@ -168,6 +169,13 @@ std::filesystem::path ScanIterationDir(const std::filesystem::path& work_dir, in
 // spacing and seed): the loop's eval.json and the report's figures use
 // these, so the two agree.
 CoverageOptions ScanCoverageOptions(const ScanOptions& options);
+
+// The part of the ground truth that is scanned: the triangles whose centroid
+// (x, y) lies inside options.roi (all vertices kept). Coverage and
+// completeness are of this part; occlusion and accuracy use the whole scene.
+// A scene's ground usually reaches far past the ROI (the castle's 120 m
+// square around a 64 m ROI), and no view is planned there.
+TriangleMesh ScanTruthInRoi(const TriangleMesh& scene, const Polygon2d& roi);
 
 // Runs (or resumes) the loop in `work_dir`. Errors: options.Check(); a
 // scene that does not load; an ROI with none of the scene's structure in it

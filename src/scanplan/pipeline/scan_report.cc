@@ -40,12 +40,14 @@ Eigen::AlignedBox3d SceneBox(const TriangleMesh& scene, const Polygon2d& roi) {
   return box;
 }
 
-StatusOr<CoverageResult> CoverageOf(const ScanOptions& options, const Renderer& renderer,
-                                    const fs::path& poses) {
+// Coverage of `part` (the ground truth in the ROI) by the photos of
+// `poses`, occluded by the whole scene.
+StatusOr<CoverageResult> CoverageOf(const ScanOptions& options, const TriangleMesh& part,
+                                    const Renderer& renderer, const fs::path& poses) {
   ASSIGN_OR_RETURN(const ColmapModel model, ReadColmapModel(poses));
   ASSIGN_OR_RETURN(const std::vector<CoverageView> views, CoverageViewsFromModel(model));
   const CoverageOptions coverage_options = ScanCoverageOptions(options);
-  return ComputeCoverage(renderer.scene(), renderer.ray_caster(), views, coverage_options);
+  return ComputeCoverage(part, renderer.ray_caster(), views, coverage_options);
 }
 
 Status WriteFigure(const Image& image, const fs::path& path) {
@@ -86,6 +88,7 @@ Status WriteScanReport(const ScanOptions& options, const ScanResult& result, con
     return InternalError(fmt::format("{}: cannot create: {}", figures.string(), error.message()));
   }
   const TriangleMesh& scene = renderer.scene();
+  const TriangleMesh part = ScanTruthInRoi(scene, options.roi);
   const Eigen::AlignedBox3d box = SceneBox(scene, options.roi);
   const int last = result.per_iteration.back().iteration;
 
@@ -95,15 +98,15 @@ Status WriteScanReport(const ScanOptions& options, const ScanResult& result, con
   FigureViewOptions top{.azimuth_deg = 0.0, .elevation_deg = 90.0};
   {
     ASSIGN_OR_RETURN(const CoverageResult survey,
-                     CoverageOf(options, renderer, ScanIterationDir(work, 0) / "poses"));
+                     CoverageOf(options, part, renderer, ScanIterationDir(work, 0) / "poses"));
     RETURN_IF_ERROR(CoverageFigures(
         survey, box,
         fmt::format("after the survey: {} photos", result.per_iteration[0].total_photos), figures,
-        {{"coverage_survey.png", se}}, scene));
+        {{"coverage_survey.png", se}}, part));
   }
   if (last > 0) {
     ASSIGN_OR_RETURN(const CoverageResult final_coverage,
-                     CoverageOf(options, renderer, ScanIterationDir(work, last) / "poses"));
+                     CoverageOf(options, part, renderer, ScanIterationDir(work, last) / "poses"));
     RETURN_IF_ERROR(CoverageFigures(final_coverage, box,
                                     fmt::format("after iteration {}: {} photos", last,
                                                 result.per_iteration.back().total_photos),
@@ -111,7 +114,7 @@ Status WriteScanReport(const ScanOptions& options, const ScanResult& result, con
                                     {{"coverage_final_se.png", se},
                                      {"coverage_final_nw.png", nw},
                                      {"coverage_final_top.png", top}},
-                                    scene));
+                                    part));
   }
 
   // ---- Flight paths per iteration over the textured scene.
