@@ -156,7 +156,19 @@ Status WriteScanReport(const ScanOptions& options, const ScanResult& result, con
     single.y.push_back(100.0 * it.single_view_of_coverable);
     seen.y.push_back(100.0 * it.seen_of_coverable);
   }
-  const std::vector<ChartSeries> series = {covered, seen, single};
+  std::vector<ChartSeries> series = {covered, seen, single};
+  const double first_x = result.per_iteration.front().iteration;
+  const double last_x = result.per_iteration.back().iteration;
+  series.push_back({.name = fmt::format("target {:g} %", 100.0 * options.target_coverage),
+                    .x = {first_x, last_x},
+                    .y = {100.0 * options.target_coverage, 100.0 * options.target_coverage},
+                    .color = {0.6f, 0.6f, 0.6f}});
+  if (result.baseline_qgc) {
+    series.push_back({.name = "QGroundControl-like, covered",
+                      .x = {last_x},
+                      .y = {100.0 * result.baseline_qgc->covered_of_coverable},
+                      .color = {0.85f, 0.1f, 0.1f}});
+  }
   ASSIGN_OR_RETURN(const Image chart,
                    LineChart(series, LineChartOptions{.title = "Coverage of the coverable surface",
                                                       .x_label = "iteration (0 = survey)",
