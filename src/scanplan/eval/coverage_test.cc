@@ -5,6 +5,7 @@
 #include <omp.h>
 
 #include <cmath>
+#include <memory>
 #include <numbers>
 #include <string>
 #include <vector>
@@ -188,6 +189,25 @@ TEST(CoverageTest, OccluderHidesTheFace) {
   EXPECT_EQ(plus_x.seen, 0);
   EXPECT_EQ(plus_x.unseen, 100);  // a camera going round the wall could see it
   EXPECT_EQ(plus_x.single_view, 100);
+}
+
+// The part of a scene measured with the whole scene's ray caster: only the
+// cube is sampled (600 samples, 6 m^2), yet the wall outside it still hides
+// its +x face, as in OccluderHidesTheFace.
+TEST(CoverageTest, APartOfTheSceneIsOccludedByTheWhole) {
+  TriangleMesh scene = Cube();
+  scene.Append(MakeBox(Eigen::Vector3d(2.5, -1.5, -1.5), Eigen::Vector3d(2.7, 1.5, 1.5)));
+  StatusOr<std::unique_ptr<RayCaster>> caster = RayCaster::Build(scene);
+  ASSERT_TRUE(caster.ok());
+  const std::vector<CoverageView> views = {ViewOfPlusX(-5.0), ViewOfPlusX(5.0)};
+  StatusOr<CoverageResult> part = ComputeCoverage(Cube(), **caster, views, TestOptions());
+  ASSERT_TRUE(part.ok()) << part.status().ToString();
+  EXPECT_EQ(part->num_samples, 600);
+  EXPECT_NEAR(part->total_area_m2, 6.0, 1e-9);
+  EXPECT_EQ(CountFace(*part, Eigen::Vector3d::UnitX()).seen, 0);
+  // Without the wall the same face is covered.
+  const CoverageResult alone = Compute(Cube(), views);
+  EXPECT_EQ(CountFace(alone, Eigen::Vector3d::UnitX()).covered, 100);
 }
 
 // Cameras twice as far as the target-GSD distance: the GSD there is 2 cm,
