@@ -112,6 +112,11 @@ class FieldReader {
   Status status_;
 };
 
+// The value, or null when unset.
+inline nlohmann::ordered_json OptionalJson(const std::optional<double>& value) {
+  return value ? nlohmann::ordered_json(*value) : nlohmann::ordered_json(nullptr);
+}
+
 // [x, y, z].
 inline nlohmann::ordered_json Vec3Json(const Eigen::Vector3d& v) {
   return nlohmann::ordered_json::array({v.x(), v.y(), v.z()});

@@ -12,6 +12,8 @@
 #include <vector>
 
 #include "scanplan/geometry/drone_pose.h"
+#include "scanplan/io/json_fields.h"
+#include "scanplan/mission/pattern_math.h"
 #include "scanplan/util/check.h"
 
 namespace scanplan {
@@ -20,15 +22,8 @@ namespace {
 using nlohmann::ordered_json;
 
 constexpr double kTwoPi = 2.0 * std::numbers::pi;
-// Slack for ceil() of ratios that are integers up to rounding (60 / 10).
-constexpr double kRatioSlack = 1e-9;
 // Ring waypoints closer than this along the ring are merged, metres.
 constexpr double kMergeDistanceM = 1e-6;
-
-// Number of equal gaps of at most `spacing` that span `length`.
-double NumGaps(double length, double spacing) {
-  return std::max(0.0, std::ceil(length / spacing - kRatioSlack));
-}
 
 double Cross(const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
   return a.x() * b.y() - a.y() * b.x();
@@ -293,10 +288,6 @@ Layout LayoutForTarget(double ring_length_m, double span_m, double footprint_h_m
   // R = min_rings with P = target / R always fits (Check() makes target >= min_rings).
   SCANPLAN_CHECK(best.has_value()) << "no structure-scan layout for " << target << " photos";
   return *best;
-}
-
-ordered_json OptionalJson(const std::optional<double>& value) {
-  return value ? ordered_json(*value) : ordered_json(nullptr);
 }
 
 ordered_json OptionsJson(const StructureScanOptions& o) {

@@ -12,6 +12,8 @@
 #include <vector>
 
 #include "scanplan/geometry/drone_pose.h"
+#include "scanplan/io/json_fields.h"
+#include "scanplan/mission/pattern_math.h"
 
 namespace scanplan {
 namespace {
@@ -19,19 +21,12 @@ namespace {
 using nlohmann::ordered_json;
 
 constexpr double kDegToRad = std::numbers::pi / 180.0;
-// Slack for ceil() of ratios that are integers up to rounding (60 / 10).
-constexpr double kRatioSlack = 1e-9;
 
 double NormalizeDeg360(double deg) {
   deg = std::fmod(deg, 360.0);
   if (deg < 0.0) deg += 360.0;
   if (deg >= 360.0) deg -= 360.0;
   return deg;
-}
-
-// Number of equal gaps of at most `spacing` that span `length`.
-double NumGaps(double length, double spacing) {
-  return std::max(0.0, std::ceil(length / spacing - kRatioSlack));
 }
 
 // The sweep frame of a heading: u along the lines, v across (to the left).
@@ -239,11 +234,9 @@ Flight MakeFlight(std::vector<Waypoint> captures, const Eigen::Vector3d& home, d
   return flight;
 }
 
-ordered_json OptionalJson(const std::optional<double>& value) {
-  return value ? ordered_json(*value) : ordered_json(nullptr);
-}
+}  // namespace
 
-ordered_json OptionsJson(const SurveyOptions& o) {
+ordered_json SurveyOptionsJson(const SurveyOptions& o) {
   return ordered_json{{"altitude_m", OptionalJson(o.altitude_m)},
                       {"gsd_m_per_px", OptionalJson(o.gsd_m_per_px)},
                       {"front_overlap", o.front_overlap},
@@ -261,6 +254,8 @@ ordered_json OptionsJson(const SurveyOptions& o) {
                       {"max_altitude_m", o.max_altitude_m},
                       {"max_photos", o.max_photos}};
 }
+
+namespace {
 
 Status NotFinite(const char* field, double value) {
   return InvalidArgumentError(fmt::format("SurveyOptions::{} = {} must be finite", field, value));
@@ -569,7 +564,7 @@ StatusOr<Mission> PlanSurvey(const Polygon2d& roi, const Camera& camera,
        "safe only if the altitude is above every obstacle in and around the ROI: all legs are "
        "horizontal at flight_height_m except the vertical climb and descent over home; "
        "clearance is not checked here"},
-      {"options", OptionsJson(options)},
+      {"options", SurveyOptionsJson(options)},
       {"roi", roi_json},
       {"survey", survey}};
   if (const Status valid = mission.Validate(); !valid.ok()) {

@@ -43,6 +43,7 @@
 // and crosses the gaps between them without photos.
 
 #include <Eigen/Core>
+#include <nlohmann/json.hpp>
 #include <optional>
 
 #include "scanplan/geometry/camera.h"
@@ -148,5 +149,10 @@ StatusOr<Mission> PlanSurvey(const Polygon2d& roi, const Camera& camera,
 // narrowest (ties: the longer edge, then the first). 0 for fewer than 3
 // distinct vertices. Deterministic; thread-safe.
 double MinimumWidthHeadingDeg(const Polygon2d& roi);
+
+// Every field of `options` as JSON (unset optionals null): the survey
+// mission's metadata, and the scan loop's record of what a work folder was
+// started with.
+nlohmann::ordered_json SurveyOptionsJson(const SurveyOptions& options);
 
 }  // namespace scanplan

@@ -53,22 +53,7 @@ ordered_json Fingerprint(const ScanOptions& options) {
       {"roi", roi},
       {"home", Vec3Json(options.home)},
       {"camera", CameraToJson(options.camera)},
-      {"survey",
-       {{"altitude_m", options.survey.altitude_m ? ordered_json(*options.survey.altitude_m)
-                                                 : ordered_json(nullptr)},
-        {"gsd_m_per_px", options.survey.gsd_m_per_px ? ordered_json(*options.survey.gsd_m_per_px)
-                                                     : ordered_json(nullptr)},
-        {"front_overlap", options.survey.front_overlap},
-        {"side_overlap", options.survey.side_overlap},
-        {"ground_height_m", options.survey.ground_height_m},
-        {"speed_mps", options.survey.speed_mps},
-        {"sweep_heading_deg", options.survey.sweep_heading_deg
-                                  ? ordered_json(*options.survey.sweep_heading_deg)
-                                  : ordered_json(nullptr)},
-        {"margin_footprints", options.survey.margin_footprints},
-        {"oblique", options.survey.oblique},
-        {"oblique_pitch_deg", options.survey.oblique_pitch_deg},
-        {"orbit", options.survey.orbit}}},
+      {"survey", SurveyOptionsJson(options.survey)},
       {"target_gsd_m_per_px", options.target_gsd_m_per_px},
       {"clearance_m", options.clearance_m},
       {"method", options.method},
