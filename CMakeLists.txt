@@ -34,6 +34,8 @@ find_package(CGAL REQUIRED)
 find_package(Boost 1.74 REQUIRED)
 find_package(SQLite3 REQUIRED)
 find_package(nanoflann REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(MINIZIP REQUIRED IMPORTED_TARGET minizip)  # KMZ (ZIP) missions
 if(SCANPLAN_BUILD_TESTS)
   find_package(GTest REQUIRED)
   include(GoogleTest)

@@ -3,6 +3,7 @@
 # Idempotent: packages already installed are skipped; `apt-get update` runs only
 # when something is missing. Needs root (or sudo).
 set -euo pipefail
+cd "$(dirname "$0")/.."
 
 packages=(
   # toolchain
@@ -13,11 +14,11 @@ packages=(
   libeigen3-dev libembree-dev libtbb-dev libassimp-dev libnanoflann-dev
   libcgal-dev libgmp-dev libmpfr-dev libboost-graph-dev libsqlite3-dev
   libcli11-dev nlohmann-json3-dev libspdlog-dev libfmt-dev
-  libgeographiclib-dev libproj-dev proj-data libstb-dev libexiv2-dev
+  libgeographiclib-dev libproj-dev proj-data libstb-dev libexiv2-dev libminizip-dev
   # photogrammetry (CLI, CPU build)
   colmap
-  # third-party readers used by tests of the exports
-  gdal-bin libxml2-utils
+  # third-party readers used by tests of the exports (and node for the npm ones)
+  gdal-bin libxml2-utils nodejs
 )
 
 missing=()
@@ -27,13 +28,25 @@ for p in "${packages[@]}"; do
   fi
 done
 
+# Debian's nodejs comes without npm (the npm package); NodeSource's bundles it.
+if ! command -v npm >/dev/null 2>&1; then missing+=(npm); fi
+
 if [ ${#missing[@]} -eq 0 ]; then
   echo "install_deps: all ${#packages[@]} packages already installed"
-  exit 0
+else
+  sudo_cmd=()
+  if [ "$(id -u)" -ne 0 ]; then sudo_cmd=(sudo); fi
+  echo "install_deps: installing ${missing[*]}"
+  "${sudo_cmd[@]}" apt-get update
+  DEBIAN_FRONTEND=noninteractive "${sudo_cmd[@]}" apt-get install -y --no-install-recommends "${missing[@]}"
 fi
 
-sudo_cmd=()
-if [ "$(id -u)" -ne 0 ]; then sudo_cmd=(sudo); fi
-echo "install_deps: installing ${missing[*]}"
-"${sudo_cmd[@]}" apt-get update
-DEBIAN_FRONTEND=noninteractive "${sudo_cmd[@]}" apt-get install -y --no-install-recommends "${missing[@]}"
+# The npm parsers the export tests read our files with (tests/js), at the
+# versions package-lock.json pins; reinstalled only when the lock changes.
+js=tests/js
+stamp=$js/node_modules/.scanplan-installed-lock.json
+if ! cmp -s "$js/package-lock.json" "$stamp" 2>/dev/null; then
+  echo "install_deps: npm ci in $js"
+  npm ci --prefix "$js" --no-audit --no-fund
+  cp "$js/package-lock.json" "$stamp"
+fi

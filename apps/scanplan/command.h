@@ -45,5 +45,6 @@ Command RegisterBench(CLI::App& app);
 Command RegisterPlan(CLI::App& app);
 Command RegisterScan(CLI::App& app);
 Command RegisterEval(CLI::App& app);
+Command RegisterExport(CLI::App& app);
 
 }  // namespace scanplan::cli

@@ -15,6 +15,7 @@ std::vector<Command> RegisterCommands(CLI::App& app) {
       RegisterScan(app),
       RegisterBench(app),
       RegisterEval(app),
+      RegisterExport(app),
   };
 }
 

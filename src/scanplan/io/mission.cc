@@ -51,6 +51,17 @@ double Mission::PathLengthM() const {
 
 Status Mission::Validate() const {
   if (!home_in_enu.allFinite()) return InvalidArgumentError("home is not finite");
+  if (takeoff_in_enu) {
+    const Eigen::Vector3d& takeoff = *takeoff_in_enu;
+    if (!takeoff.allFinite()) return InvalidArgumentError("takeoff is not finite");
+    // 1 mm: the two are one vertical.
+    if ((takeoff.head<2>() - home_in_enu.head<2>()).norm() > 1e-3 ||
+        takeoff.z() > home_in_enu.z()) {
+      return InvalidArgumentError(fmt::format(
+          "takeoff ({}, {}, {}) must be directly below home ({}, {}, {}) or at it", takeoff.x(),
+          takeoff.y(), takeoff.z(), home_in_enu.x(), home_in_enu.y(), home_in_enu.z()));
+    }
+  }
   if (origin) RETURN_IF_ERROR(CheckGeodeticPoint(*origin, "origin"));
   if (camera) RETURN_IF_ERROR(camera->Validate().WithContext("camera"));
   for (size_t f = 0; f < flights.size(); ++f) {
@@ -96,6 +107,8 @@ ordered_json MissionToJson(const Mission& mission) {
     json["origin"] = nullptr;
   }
   json["home"] = Vec3Json(mission.home_in_enu);
+  // Written only when set, so missions without one keep their bytes.
+  if (mission.takeoff_in_enu) json["takeoff"] = Vec3Json(*mission.takeoff_in_enu);
   if (mission.camera) {
     json["camera"] = CameraToJson(*mission.camera);
   } else {
@@ -143,6 +156,7 @@ StatusOr<Mission> MissionFromJson(const ordered_json& json, std::string_view sou
   }
   Mission mission;
   mission.home_in_enu = top.Vector3("home");
+  if (top.Has("takeoff")) mission.takeoff_in_enu = top.Vector3("takeoff");
   if (top.Has("origin")) {
     FieldReader origin(top.Child("origin"), "origin", source);
     mission.origin = GeodeticPoint{.latitude_deg = origin.Number("latitude_deg"),

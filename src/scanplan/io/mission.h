@@ -15,6 +15,7 @@
 //     "format": "scanplan-mission", "version": 1,
 //     "origin": {"latitude_deg": .., "longitude_deg": .., "height_m": ..} | null,
 //     "home": [x, y, z],
+//     "takeoff": [x, y, z],          (optional; absent = home)
 //     "camera": {"model": "PINHOLE", "width": .., "height": .., "params": [..]} | null,
 //     "flights": [ {"waypoints": [
 //         {"position": [x, y, z], "yaw_deg": .., "gimbal_pitch_deg": ..,
@@ -63,7 +64,13 @@ struct Flight {
 
 struct Mission {
   std::optional<GeodeticPoint> origin;  // geographic anchor of the ENU frame
+  // Where every flight starts and ends: a hover point (or the ground).
   Eigen::Vector3d home_in_enu = Eigen::Vector3d::Zero();
+  // The ground point the drone takes off from and lands on, directly below
+  // (or at) home: the vertical between them is climbed and descended, and
+  // heights relative to the take-off (MAVLink frame 3, DJI, Litchi) are
+  // measured from it. Absent: home is the take-off point.
+  std::optional<Eigen::Vector3d> takeoff_in_enu;
   std::optional<Camera> camera;  // the camera the photos are planned for
   std::vector<Flight> flights;
   nlohmann::ordered_json metadata = nlohmann::ordered_json::object();
@@ -74,9 +81,12 @@ struct Mission {
   // along straight segments.
   double PathLengthM() const;
 
+  // The take-off point: takeoff_in_enu, or home.
+  Eigen::Vector3d TakeoffInEnu() const { return takeoff_in_enu.value_or(home_in_enu); }
+
   // OK, or INVALID_ARGUMENT naming the flight and waypoint index and the
   // field that is wrong (non-finite value, speed <= 0, hold < 0, yaw outside
-  // [0, 360), pitch outside [-90, 90]).
+  // [0, 360), pitch outside [-90, 90]), or a take-off not directly below home.
   Status Validate() const;
 };
 

@@ -74,6 +74,26 @@ TEST_F(MissionTest, RoundTripIsByteExact) {
   EXPECT_EQ(*ReadTextFile(path, "mission"), *ReadTextFile(again, "mission"));
 }
 
+TEST_F(MissionTest, TakeoffBelowHome) {
+  Mission mission = MakeMission();
+  EXPECT_EQ(mission.TakeoffInEnu(), mission.home_in_enu);
+  // Without a take-off the file has no "takeoff" key (older missions keep
+  // their bytes).
+  EXPECT_FALSE(MissionToJson(mission).contains("takeoff"));
+  mission.home_in_enu = {1, 2, 3};
+  mission.takeoff_in_enu = Eigen::Vector3d(1, 2, 0.5);
+  const fs::path path = dir_ / "takeoff.json";
+  ASSERT_TRUE(WriteMission(mission, path).ok());
+  StatusOr<Mission> read = ReadMission(path);
+  ASSERT_TRUE(read.ok()) << read.status().ToString();
+  EXPECT_EQ(read->TakeoffInEnu(), Eigen::Vector3d(1, 2, 0.5));
+  // Beside home, or above it: refused.
+  mission.takeoff_in_enu = Eigen::Vector3d(1.1, 2, 0.5);
+  EXPECT_THAT(mission.Validate().message(), HasSubstr("must be directly below home"));
+  mission.takeoff_in_enu = Eigen::Vector3d(1, 2, 3.5);
+  EXPECT_THAT(mission.Validate().message(), HasSubstr("must be directly below home"));
+}
+
 TEST_F(MissionTest, WaypointPoseLooksWhereYawAndPitchSay) {
   const Waypoint waypoint{.position_in_enu = {0, 0, 10}, .yaw_deg = 90, .gimbal_pitch_deg = -45};
   const Eigen::Vector3d in_cam = waypoint.CamFromWorld() * Eigen::Vector3d(10, 0, 0);

@@ -441,6 +441,7 @@ Status ScanRun::Survey() {
   if (!done) {
     ASSIGN_OR_RETURN(Mission survey,
                      PlanSurvey(options_.roi, options_.camera, hover_, options_.survey));
+    survey.takeoff_in_enu = options_.home;
     RETURN_IF_ERROR(WriteMission(survey, path));
   }
   return Step(0, "survey", done);
@@ -523,6 +524,7 @@ Status ScanRun::Plan(int it) {
     mission_options.max_flight_time_s = options_.max_flight_time_s;
     ASSIGN_OR_RETURN(ViewMissionResult planned,
                      PlanViewMission(*caster, plan, hover_, mission_options, known_free));
+    planned.mission.takeoff_in_enu = options_.home;
     RETURN_IF_ERROR(WriteMission(planned.mission, path));
   }
   return Step(it, "plan", done);
@@ -749,6 +751,7 @@ Status ScanRun::BaselineQgc() {
                               .target_photos = budget,
                               .transit_height_m = survey_height_m_};
     ASSIGN_OR_RETURN(Mission mission, PlanStructureScan(footprint, options_.camera, hover_, scan));
+    mission.takeoff_in_enu = options_.home;
     RETURN_IF_ERROR(WriteMission(mission, mission_path));
   }
   RETURN_IF_ERROR(Step(-1, "plan", planned));
