@@ -99,8 +99,9 @@ Status Run(const ExportArgs& args) {
   }
   options.provenance = std::move(provenance);
 
-  ASSIGN_OR_RETURN(const std::vector<ExportedFile> files,
+  ASSIGN_OR_RETURN(const ExportResult result,
                    ExportMission(mission, out.stem().string(), options));
+  const std::vector<ExportedFile>& files = result.files;
   for (const ExportedFile& file : files) {
     const fs::path path = out.parent_path() / file.name;
     RETURN_IF_ERROR(WriteFileAtomically(path, file.bytes));
@@ -109,6 +110,7 @@ Status Run(const ExportArgs& args) {
   std::printf("%s: %zu flight(s), %zu waypoints, %zu photos -> %zu %s file(s)\n",
               args.mission.c_str(), mission.flights.size(), mission.NumWaypoints(),
               mission.NumCaptures(), files.size(), std::string(ExportFormatName(options.format)).c_str());
+  for (const std::string& note : result.notes) std::printf("note: %s\n", note.c_str());
   return OkStatus();
 }
 

@@ -272,7 +272,7 @@ StatusOr<GeoMission> ToGeo(const Mission& mission, const ExportOptions& options)
 
 }  // namespace export_internal
 
-StatusOr<std::vector<ExportedFile>> ExportMission(const Mission& mission, std::string_view stem,
+StatusOr<ExportResult> ExportMission(const Mission& mission, std::string_view stem,
                                                   const ExportOptions& options) {
   if (stem.empty()) return InvalidArgumentError("the export's file name stem is empty");
   ASSIGN_OR_RETURN(const export_internal::GeoMission geo, export_internal::ToGeo(mission, options));

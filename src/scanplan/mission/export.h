@@ -107,6 +107,13 @@ struct ExportedFile {
   std::string bytes;  // content
 };
 
+struct ExportResult {
+  std::vector<ExportedFile> files;
+  // What the format changed and the user should know ("Litchi: 33 photos
+  // taken up to 0.55 m from their planned position"), one line each.
+  std::vector<std::string> notes;
+};
+
 // The files of `mission` in `options.format`, named after `stem`: one file
 // "<stem><ext>" when the format holds the whole mission (or it has one
 // flight), else "<stem>-01<ext>", "<stem>-02<ext>", ... per flight; Litchi
@@ -115,10 +122,19 @@ struct ExportedFile {
 // bad options or origin; a mission without waypoints; a mission whose own
 // origin differs from options.origin (by more than 1 mm or 1e-9 degrees);
 // a photo's gimbal pitch outside the range; a speed a format cannot fly
-// (DJI: 1..15 m/s; Litchi: up to 15 m/s); an empty flight; two consecutive Litchi waypoints
-// closer than 0.6 m or farther than 1999 m apart; FAILED_PRECONDITION when
-// the EGM96 grid is missing.
-StatusOr<std::vector<ExportedFile>> ExportMission(const Mission& mission, std::string_view stem,
+// (DJI: 1..15 m/s; Litchi: up to 15 m/s); an empty flight; a Litchi height
+// outside -200..500 m or two consecutive Litchi waypoints farther than
+// 1999 m apart; more than 3 photos within Litchi's 0.6 m minimum spacing;
+// FAILED_PRECONDITION when the EGM96 grid is missing.
+//
+// Litchi needs 0.6 m between consecutive waypoints; planned views are often
+// closer (several targets seen from one spot). Consecutive stops within
+// 0.6 m of the first of them become one Litchi waypoint: transit waypoints
+// among them are dropped, and each photo turns the aircraft and tilts the
+// gimbal by actions, so a photo is taken at most 0.6 m from its planned
+// position and the flown path stays within 0.6 m of the planned one; the
+// notes say how far.
+StatusOr<ExportResult> ExportMission(const Mission& mission, std::string_view stem,
                                                   const ExportOptions& options);
 
 }  // namespace scanplan

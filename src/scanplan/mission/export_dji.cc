@@ -104,30 +104,74 @@ std::string LitchiHeader() {
   return header;
 }
 
-StatusOr<std::string> LitchiRow(const std::vector<Stop>& stops, size_t i, size_t flight,
+// One Litchi waypoint: the stops within 0.6 m of its first stop (the
+// anchor), with every photo among them.
+struct LitchiPoint {
+  const Stop* anchor = nullptr;
+  std::vector<const Stop*> photos;
+  double speed_mps = 0.0;  // towards the next Litchi waypoint (0: the cruise speed)
+};
+
+constexpr double kLitchiMinSpacingM = 0.6;
+constexpr int kLitchiRotate = 4;  // param: heading, degrees -180..180
+constexpr int kLitchiTilt = 5;    // param: gimbal pitch, degrees
+
+std::vector<LitchiPoint> LitchiPoints(const std::vector<Stop>& stops, double* max_moved_m,
+                                      int* moved_photos, int* dropped) {
+  std::vector<LitchiPoint> points;
+  for (const Stop& stop : stops) {
+    const bool merge =
+        !points.empty() &&
+        (stop.position_in_enu - points.back().anchor->position_in_enu).norm() < kLitchiMinSpacingM;
+    if (!merge) {
+      points.push_back(LitchiPoint{.anchor = &stop});
+    } else if (!stop.capture) {
+      ++*dropped;
+    } else {
+      ++*moved_photos;
+      *max_moved_m = std::max(
+          *max_moved_m, (stop.position_in_enu - points.back().anchor->position_in_enu).norm());
+    }
+    if (stop.capture) points.back().photos.push_back(&stop);
+  }
+  for (size_t i = 0; i + 1 < points.size(); ++i) points[i].speed_mps = points[i + 1].anchor->speed_mps;
+  return points;
+}
+
+StatusOr<std::string> LitchiRow(const LitchiPoint& point, const std::string& where,
                                 const ExportOptions& options) {
-  const Stop& stop = stops[i];
   std::vector<std::pair<int, long>> actions;
-  if (stop.capture) {
-    const long settle_ms = std::lround((options.settle_s + stop.waypoint->hold_s) * 1000.0);
-    const long photo_ms = std::lround(options.photo_s * 1000.0);
+  const long photo_ms = std::lround(options.photo_s * 1000.0);
+  for (size_t k = 0; k < point.photos.size(); ++k) {
+    const Stop& photo = *point.photos[k];
+    if (k > 0) {
+      // The row's heading and pitch serve the first photo; the others turn.
+      actions.push_back({kLitchiRotate, std::lround(SignedYaw(photo.yaw_deg))});
+      actions.push_back({kLitchiTilt, std::lround(photo.pitch_deg)});
+    }
+    const long settle_ms = std::lround((options.settle_s + photo.waypoint->hold_s) * 1000.0);
     if (settle_ms > kLitchiMaxStayMs || photo_ms > kLitchiMaxStayMs) {
-      return InvalidArgumentError(fmt::format(
-          "{}: a hover of {} ms is longer than Litchi's 32767 ms stay", Where(flight, i, stops),
-          std::max(settle_ms, photo_ms)));
+      return InvalidArgumentError(
+          fmt::format("{}: a hover of {} ms is longer than Litchi's 32767 ms stay", where,
+                      std::max(settle_ms, photo_ms)));
     }
     if (settle_ms > 0) actions.push_back({kLitchiStay, settle_ms});
     actions.push_back({kLitchiPhoto, 0});
-    if (photo_ms > 0) actions.push_back({kLitchiStay, photo_ms});
   }
-  // Litchi's speed is the speed towards the next waypoint: the next stop's
-  // leg; 0 (the cruise speed) after the last.
-  const double speed = i + 1 < stops.size() ? stops[i + 1].speed_mps : 0.0;
+  if (!point.photos.empty() && photo_ms > 0) actions.push_back({kLitchiStay, photo_ms});
+  if (actions.size() > static_cast<size_t>(kLitchiActions)) {
+    return InvalidArgumentError(fmt::format(
+        "{}: {} photos within Litchi's 0.6 m minimum spacing need {} actions; Litchi has 15 per "
+        "waypoint",
+        where, point.photos.size(), actions.size()));
+  }
+  const Stop& first = point.photos.empty() ? *point.anchor : *point.photos.front();
   // heading 0..360, curvesize 0 (stop at the point), rotationdir 0,
   // gimbalmode 2 (interpolate, the pitch at each waypoint).
-  std::string row = fmt::format("{},{},{},{},0,0,2,{}", Deg9(stop.point->latitude_deg),
-                                Deg9(stop.point->longitude_deg), Metres(stop.point->height_rel_m),
-                                Angle(stop.yaw_deg), Angle(stop.pitch_deg));
+  std::string row = fmt::format("{},{},{},{},0,0,2,{}", Deg9(point.anchor->point->latitude_deg),
+                                Deg9(point.anchor->point->longitude_deg),
+                                Metres(point.anchor->point->height_rel_m), Angle(first.yaw_deg),
+                                Angle(first.pitch_deg));
   for (int a = 0; a < kLitchiActions; ++a) {
     if (a < static_cast<int>(actions.size())) {
       row += fmt::format(",{},{}", actions[a].first, actions[a].second);
@@ -136,7 +180,7 @@ StatusOr<std::string> LitchiRow(const std::vector<Stop>& stops, size_t i, size_t
     }
   }
   // altitudemode 0 (relative to take-off), speed, no POI, no interval photos.
-  row += fmt::format(",0,{},0,0,0,0,-1,-1\n", Metres(speed));
+  row += fmt::format(",0,{},0,0,0,0,-1,-1\n", Metres(point.speed_mps));
   return row;
 }
 
@@ -344,31 +388,44 @@ std::string Waylines(const GeoMission& geo, const std::vector<Stop>& stops,
 
 }  // namespace
 
-StatusOr<std::vector<ExportedFile>> ExportLitchi(const GeoMission& geo, std::string_view stem,
-                                                 const ExportOptions& options) {
-  std::vector<ExportedFile> files;
+StatusOr<ExportResult> ExportLitchi(const GeoMission& geo, std::string_view stem,
+                                   const ExportOptions& options) {
+  ExportResult result;
   const size_t max = static_cast<size_t>(options.litchi_max_waypoints);
+  double max_moved_m = 0.0;
+  int moved_photos = 0;
+  int dropped = 0;
   for (size_t f = 0; f < geo.flights.size(); ++f) {
     const std::vector<Stop> stops = Stops(geo, geo.flights[f], options);
     RETURN_IF_ERROR(CheckSpeeds(stops, f, 0.0, 15.0, "Litchi"));
-    // Litchi wants 0.6..1999 m between consecutive waypoints (formats.md 3b).
-    for (size_t i = 1; i < stops.size(); ++i) {
-      const double d = (stops[i].position_in_enu - stops[i - 1].position_in_enu).norm();
-      if (d < 0.6 || d > 1999.0) {
-        return InvalidArgumentError(fmt::format(
-            "{} is {} m from the waypoint before it; Litchi needs 0.6 to 1999 m",
-            Where(f, i, stops), Metres(d)));
+    for (size_t i = 0; i < stops.size(); ++i) {
+      const double height = stops[i].point->height_rel_m;
+      if (height < -200.0 || height > 500.0) {
+        return InvalidArgumentError(
+            fmt::format("{}: height {} m above the take-off is outside Litchi's -200..500 m",
+                        Where(f, i, stops), Metres(height)));
       }
     }
+    const std::vector<LitchiPoint> points = LitchiPoints(stops, &max_moved_m, &moved_photos, &dropped);
     std::vector<std::string> rows;
-    for (size_t i = 0; i < stops.size(); ++i) {
-      ASSIGN_OR_RETURN(std::string row, LitchiRow(stops, i, f, options));
+    for (size_t i = 0; i < points.size(); ++i) {
+      const size_t stop = static_cast<size_t>(points[i].anchor - stops.data());
+      if (i > 0) {
+        const double d =
+            (points[i].anchor->position_in_enu - points[i - 1].anchor->position_in_enu).norm();
+        if (d > 1999.0) {
+          return InvalidArgumentError(fmt::format(
+              "{} is {} m from the waypoint before it; Litchi allows at most 1999 m",
+              Where(f, stop, stops), Metres(d)));
+        }
+      }
+      ASSIGN_OR_RETURN(std::string row, LitchiRow(points[i], Where(f, stop, stops), options));
       rows.push_back(std::move(row));
     }
     // Parts of at most `max` waypoints; each starts at the waypoint the
     // previous one ended at, so flown in order they fly the whole path.
     std::vector<std::pair<size_t, size_t>> parts;  // [begin, end)
-    for (size_t begin = 0; begin + 1 < rows.size(); begin += max - 1) {
+    for (size_t begin = 0; begin + 1 < rows.size() || parts.empty(); begin += max - 1) {
       parts.push_back({begin, std::min(rows.size(), begin + max)});
     }
     const std::string flight_stem =
@@ -376,18 +433,29 @@ StatusOr<std::vector<ExportedFile>> ExportLitchi(const GeoMission& geo, std::str
     for (size_t p = 0; p < parts.size(); ++p) {
       std::string csv = LitchiHeader();
       for (size_t i = parts[p].first; i < parts[p].second; ++i) csv += rows[i];
-      files.push_back(ExportedFile{
+      result.files.push_back(ExportedFile{
           .name = parts.size() > 1 ? fmt::format("{}-part{}.csv", flight_stem, p + 1)
                                    : flight_stem + ".csv",
           .bytes = std::move(csv)});
     }
   }
-  return files;
+  if (moved_photos > 0 || dropped > 0) {
+    result.notes.push_back(fmt::format(
+        "Litchi needs 0.6 m between waypoints: {} photo(s) are taken up to {} m from their "
+        "planned position (the aircraft turns there by actions) and {} transit waypoint(s) "
+        "within 0.6 m of a neighbour are left out; the path stays within 0.6 m of the planned "
+        "one",
+        moved_photos, Metres(max_moved_m), dropped));
+  }
+  result.notes.push_back(
+      "Litchi CSV does not store the finish action: set it to Land (the flight ends over the "
+      "take-off point) in Mission Hub");
+  return result;
 }
 
-StatusOr<std::vector<ExportedFile>> ExportWpml(const GeoMission& geo, std::string_view stem,
+StatusOr<ExportResult> ExportWpml(const GeoMission& geo, std::string_view stem,
                                                const ExportOptions& options) {
-  std::vector<ExportedFile> files;
+  ExportResult result;
   for (size_t f = 0; f < geo.flights.size(); ++f) {
     const std::vector<Stop> stops = Stops(geo, geo.flights[f], options);
     RETURN_IF_ERROR(CheckSpeeds(stops, f, kDjiMinSpeedMps, kDjiMaxSpeedMps, "DJI WPML"));
@@ -395,10 +463,10 @@ StatusOr<std::vector<ExportedFile>> ExportWpml(const GeoMission& geo, std::strin
                      ZipArchive({{.name = "wpmz/template.kml", .bytes = Template(geo, stops, options)},
                                  {.name = "wpmz/waylines.wpml",
                                   .bytes = Waylines(geo, stops, options)}}));
-    files.push_back(ExportedFile{.name = FlightFileName(stem, f, geo.flights.size(), ".kmz"),
-                                 .bytes = std::move(kmz)});
+    result.files.push_back(ExportedFile{
+        .name = FlightFileName(stem, f, geo.flights.size(), ".kmz"), .bytes = std::move(kmz)});
   }
-  return files;
+  return result;
 }
 
 }  // namespace scanplan::export_internal

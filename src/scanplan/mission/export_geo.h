@@ -79,15 +79,15 @@ std::string ProvenanceComment(const nlohmann::ordered_json& provenance);
 std::string XmlEscape(std::string_view text);
 
 // One exporter per format family; each returns its files.
-StatusOr<std::vector<ExportedFile>> ExportMavlink(const GeoMission& geo, std::string_view stem,
+StatusOr<ExportResult> ExportMavlink(const GeoMission& geo, std::string_view stem,
                                                   const ExportOptions& options);
-StatusOr<std::vector<ExportedFile>> ExportKml(const GeoMission& geo, std::string_view stem,
+StatusOr<ExportResult> ExportKml(const GeoMission& geo, std::string_view stem,
                                               const ExportOptions& options);
-StatusOr<std::vector<ExportedFile>> ExportGeoJson(const GeoMission& geo, std::string_view stem,
+StatusOr<ExportResult> ExportGeoJson(const GeoMission& geo, std::string_view stem,
                                                   const ExportOptions& options);
-StatusOr<std::vector<ExportedFile>> ExportLitchi(const GeoMission& geo, std::string_view stem,
+StatusOr<ExportResult> ExportLitchi(const GeoMission& geo, std::string_view stem,
                                                  const ExportOptions& options);
-StatusOr<std::vector<ExportedFile>> ExportWpml(const GeoMission& geo, std::string_view stem,
+StatusOr<ExportResult> ExportWpml(const GeoMission& geo, std::string_view stem,
                                                const ExportOptions& options);
 
 }  // namespace scanplan::export_internal

@@ -54,7 +54,7 @@ size_t NumPhotos(const GeoFlight& flight) {
 
 }  // namespace
 
-StatusOr<std::vector<ExportedFile>> ExportKml(const GeoMission& geo, std::string_view stem,
+StatusOr<ExportResult> ExportKml(const GeoMission& geo, std::string_view stem,
                                               const ExportOptions& options) {
   std::string kml;
   kml += "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n";
@@ -121,7 +121,9 @@ StatusOr<std::vector<ExportedFile>> ExportKml(const GeoMission& geo, std::string
     kml += "  </Folder>\n";
   }
   kml += "</Document>\n</kml>\n";
-  return std::vector<ExportedFile>{{.name = fmt::format("{}.kml", stem), .bytes = std::move(kml)}};
+  ExportResult result;
+  result.files.push_back({.name = fmt::format("{}.kml", stem), .bytes = std::move(kml)});
+  return result;
 }
 
 namespace {
@@ -139,7 +141,7 @@ ordered_json Heights(const GeoPoint& p) {
 
 }  // namespace
 
-StatusOr<std::vector<ExportedFile>> ExportGeoJson(const GeoMission& geo, std::string_view stem,
+StatusOr<ExportResult> ExportGeoJson(const GeoMission& geo, std::string_view stem,
                                                   const ExportOptions& options) {
   ordered_json features = ordered_json::array();
   ordered_json takeoff = {{"kind", "takeoff"}};
@@ -181,8 +183,9 @@ StatusOr<std::vector<ExportedFile>> ExportGeoJson(const GeoMission& geo, std::st
   json["type"] = "FeatureCollection";
   json["scanplan"] = options.provenance;  // a foreign member (RFC 7946 6.1)
   json["features"] = std::move(features);
-  return std::vector<ExportedFile>{
-      {.name = fmt::format("{}.geojson", stem), .bytes = json.dump(1) + "\n"}};
+  ExportResult result;
+  result.files.push_back({.name = fmt::format("{}.geojson", stem), .bytes = json.dump(1) + "\n"});
+  return result;
 }
 
 }  // namespace scanplan::export_internal

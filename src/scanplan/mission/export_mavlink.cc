@@ -258,16 +258,16 @@ std::string WaypointsFile(const GeoMission& geo, size_t f, const ExportOptions& 
 
 }  // namespace
 
-StatusOr<std::vector<ExportedFile>> ExportMavlink(const GeoMission& geo, std::string_view stem,
+StatusOr<ExportResult> ExportMavlink(const GeoMission& geo, std::string_view stem,
                                                   const ExportOptions& options) {
   const bool plan = options.format == ExportFormat::kPlan;
-  std::vector<ExportedFile> files;
+  ExportResult result;
   for (size_t f = 0; f < geo.flights.size(); ++f) {
-    files.push_back(ExportedFile{
+    result.files.push_back(ExportedFile{
         .name = FlightFileName(stem, f, geo.flights.size(), ExportExtension(options.format)),
         .bytes = plan ? PlanFile(geo, f, options) : WaypointsFile(geo, f, options)});
   }
-  return files;
+  return result;
 }
 
 }  // namespace scanplan::export_internal
