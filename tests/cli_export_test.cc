@@ -1,0 +1,274 @@
+// `scanplan export` run as a user runs it, on a mission planned for the
+// castle (scene -> views -> plan, about 15 s), and every file it writes read
+// back by third-party parsers: GDAL's ogrinfo (KML, GeoJSON, Litchi CSV, the
+// KMZ's waylines), xmllint (KML, WPML) and the npm parsers of tests/js
+// (@tmcw/togeojson + @xmldom/xmldom, @placemarkio/check-geojson, jszip).
+// scripts/install_deps.sh installs them all; a missing one fails the test.
+
+#include <fmt/format.h>
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <regex>
+#include <string>
+#include <vector>
+
+#include "cli_runner.h"
+#include "scanplan/io/mission.h"
+
+namespace scanplan {
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::ordered_json;
+using ::scanplan::testing::CliResult;
+using ::scanplan::testing::RunCli;
+using ::testing::HasSubstr;
+
+struct Shell {
+  int exit_code = -1;
+  std::string out;  // stdout and stderr
+};
+
+Shell RunShell(const std::string& command) {
+  Shell shell;
+  FILE* pipe = ::popen((command + " 2>&1").c_str(), "r");
+  if (pipe == nullptr) return shell;
+  char buffer[4096];
+  size_t n;
+  while ((n = std::fread(buffer, 1, sizeof(buffer), pipe)) > 0) shell.out.append(buffer, n);
+  const int status = ::pclose(pipe);
+  shell.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return shell;
+}
+
+// ogrinfo -so's "Layer name: X" ... "Feature Count: N" pairs.
+std::map<std::string, int> OgrLayerCounts(const std::string& ogrinfo) {
+  std::map<std::string, int> counts;
+  static const std::regex kLayer("Layer name: ([^\\n]+)\\n[\\s\\S]*?Feature Count: (\\d+)");
+  for (auto it = std::sregex_iterator(ogrinfo.begin(), ogrinfo.end(), kLayer);
+       it != std::sregex_iterator(); ++it) {
+    counts[(*it)[1].str()] = std::stoi((*it)[2].str());
+  }
+  return counts;
+}
+
+const fs::path kReaders = fs::path(SCANPLAN_TEST_DATA_DIR).parent_path() / "js";
+
+class CliExportTest : public ::testing::Test {
+ protected:
+  // One castle mission for the suite: views of the whole ground truth at
+  // 4 cm/px, planned from the ground truth itself.
+  static void SetUpTestSuite() {
+    dir_ = new fs::path(fs::temp_directory_path() /
+                        ("scanplan_cli_export_" + std::to_string(::getpid())));
+    fs::remove_all(*dir_);
+    fs::create_directories(*dir_);
+    const std::string d = dir_->string();
+    const CliResult scene = RunCli("scene --kind castle --out " + d + "/castle.obj");
+    ASSERT_EQ(scene.exit_code, 0) << scene.err;
+    const CliResult views = RunCli(
+        "views --mesh " + d + "/castle.obj --roi rect:-34,-34,34,34 --home 0,-42,3.6 "
+        "--camera PINHOLE,640,480,554.26,554.26,320,240 --gsd 0.04 --target all --out " + d +
+        "/views.json");
+    ASSERT_EQ(views.exit_code, 0) << views.err;
+    const CliResult plan = RunCli("plan --mesh " + d + "/castle.obj --views " + d +
+                                  "/views.json --roi rect:-40,-50,40,40 --out " + d +
+                                  "/mission.json");
+    ASSERT_EQ(plan.exit_code, 0) << plan.err;
+  }
+  static void TearDownTestSuite() {
+    fs::remove_all(*dir_);
+    delete dir_;
+  }
+  static std::string Path(const std::string& name) { return (*dir_ / name).string(); }
+  static CliResult Export(const std::string& format, const std::string& out,
+                          const std::string& extra = "") {
+    return RunCli("export --mission " + Path("mission.json") +
+                  " --origin 47.397742,8.545594,488 --format " + format + " --out " + Path(out) +
+                  " " + extra);
+  }
+
+  static fs::path* dir_;
+};
+
+fs::path* CliExportTest::dir_ = nullptr;
+
+TEST_F(CliExportTest, AllSixFormatsOfACastleMissionReadByThirdPartyParsers) {
+  const StatusOr<Mission> mission = ReadMission(Path("mission.json"));
+  ASSERT_TRUE(mission.ok()) << mission.status().ToString();
+  const size_t flights = mission->flights.size();
+  ASSERT_GE(flights, 2u);  // the castle needs several batteries
+  std::vector<size_t> photos, waypoints;
+  for (const Flight& flight : mission->flights) {
+    size_t n = 0;
+    for (const Waypoint& w : flight.waypoints) n += w.capture ? 1 : 0;
+    photos.push_back(n);
+    waypoints.push_back(flight.waypoints.size());
+  }
+  const size_t all_photos = mission->NumCaptures();
+  ASSERT_GT(all_photos, 100u);
+  auto flight_file = [&](const std::string& stem, size_t f, const std::string& ext) {
+    return Path(fmt::format("{}-{:02}{}", stem, f + 1, ext));
+  };
+
+  // QGroundControl .plan: one per flight, one photo command per capture.
+  const CliResult plan = Export("plan", "castle.plan");
+  ASSERT_EQ(plan.exit_code, 0) << plan.err;
+  for (size_t f = 0; f < flights; ++f) {
+    const ordered_json json = ordered_json::parse(::scanplan::testing::ReadWholeFile(flight_file("castle", f, ".plan")));
+    size_t shots = 0;
+    for (const ordered_json& item : json["mission"]["items"]) shots += item["command"] == 2000;
+    EXPECT_EQ(shots, photos[f]) << f;
+    EXPECT_EQ(json["mission"]["items"].back()["command"], 20);
+  }
+
+  // QGC WPL 110 (ArduPilot by default): one DO_DIGICAM_CONTROL per photo.
+  const CliResult wpl = Export("waypoints", "castle.waypoints");
+  ASSERT_EQ(wpl.exit_code, 0) << wpl.err;
+  for (size_t f = 0; f < flights; ++f) {
+    const std::string text = ::scanplan::testing::ReadWholeFile(flight_file("castle", f, ".waypoints"));
+    EXPECT_EQ(text.rfind("QGC WPL 110\n", 0), 0u);
+    size_t shots = 0;
+    for (size_t at = text.find("\t203\t"); at != std::string::npos; at = text.find("\t203\t", at + 1)) ++shots;
+    EXPECT_EQ(shots, photos[f]) << f;
+  }
+
+  // KML: xmllint, ogrinfo (a layer per flight folder: its path and photos;
+  // the document's layer: the take-off), togeojson.
+  const CliResult kml = Export("kml", "castle.kml");
+  ASSERT_EQ(kml.exit_code, 0) << kml.err;
+  Shell lint = RunShell("xmllint --noout " + Path("castle.kml"));
+  EXPECT_EQ(lint.exit_code, 0) << lint.out;
+  Shell ogr = RunShell("ogrinfo -ro -al -so " + Path("castle.kml"));
+  ASSERT_EQ(ogr.exit_code, 0) << ogr.out;
+  std::map<std::string, int> layers = OgrLayerCounts(ogr.out);
+  EXPECT_EQ(layers["castle"], 1) << ogr.out;
+  for (size_t f = 0; f < flights; ++f) {
+    EXPECT_EQ(layers[fmt::format("Flight {}", f + 1)], static_cast<int>(1 + photos[f])) << ogr.out;
+  }
+
+  // GeoJSON: ogrinfo and check-geojson: take-off + a path per flight + photos.
+  const CliResult geojson = Export("geojson", "castle.geojson");
+  ASSERT_EQ(geojson.exit_code, 0) << geojson.err;
+  ogr = RunShell("ogrinfo -ro -al -so " + Path("castle.geojson"));
+  ASSERT_EQ(ogr.exit_code, 0) << ogr.out;
+  layers = OgrLayerCounts(ogr.out);
+  ASSERT_EQ(layers.size(), 1u) << ogr.out;
+  EXPECT_EQ(layers.begin()->second, static_cast<int>(1 + flights + all_photos));
+
+  // Litchi CSV: ogrinfo reads every part; parts of at most 99 waypoints.
+  const CliResult litchi = Export("litchi", "castle.csv");
+  ASSERT_EQ(litchi.exit_code, 0) << litchi.err;
+  int litchi_points = 0;
+  int litchi_files = 0;
+  for (const auto& entry : fs::directory_iterator(*dir_)) {
+    const std::string name = entry.path().filename().string();
+    if (name.rfind("castle-", 0) != 0 || entry.path().extension() != ".csv") continue;
+    ++litchi_files;
+    ogr = RunShell("ogrinfo -ro -al -so -oo X_POSSIBLE_NAMES=longitude -oo Y_POSSIBLE_NAMES=latitude " +
+              entry.path().string());
+    ASSERT_EQ(ogr.exit_code, 0) << ogr.out;
+    layers = OgrLayerCounts(ogr.out);
+    ASSERT_EQ(layers.size(), 1u) << ogr.out;
+    EXPECT_LE(layers.begin()->second, 99) << name;
+    EXPECT_THAT(ogr.out, HasSubstr("Geometry: Point")) << name;
+    litchi_points += layers.begin()->second;
+  }
+  EXPECT_GE(litchi_files, static_cast<int>(flights));
+  EXPECT_GT(litchi_points, static_cast<int>(all_photos));
+
+  // DJI WPML: each member well-formed (xmllint), the waylines read by
+  // ogrinfo through /vsizip/: home, every waypoint, home.
+  const CliResult wpml = Export("wpml", "castle.kmz");
+  ASSERT_EQ(wpml.exit_code, 0) << wpml.err;
+  std::vector<std::string> kmz_files;
+  for (size_t f = 0; f < flights; ++f) {
+    const std::string kmz = flight_file("castle", f, ".kmz");
+    kmz_files.push_back(kmz);
+    for (const char* member : {"wpmz/template.kml", "wpmz/waylines.wpml"}) {
+      lint = RunShell("unzip -p " + kmz + " " + member + " | xmllint --noout -");
+      EXPECT_EQ(lint.exit_code, 0) << member << ": " << lint.out;
+    }
+    ogr = RunShell("ogrinfo -ro -al -so /vsizip/" + kmz + "/wpmz/waylines.wpml");
+    ASSERT_EQ(ogr.exit_code, 0) << ogr.out;
+    layers = OgrLayerCounts(ogr.out);
+    ASSERT_EQ(layers.size(), 1u) << ogr.out;
+    EXPECT_EQ(layers.begin()->second, static_cast<int>(waypoints[f] + 2)) << kmz;
+  }
+
+  // The npm parsers.
+  std::string files = Path("castle.kml") + " " + Path("castle.geojson");
+  for (const std::string& kmz : kmz_files) files += " " + kmz;
+  const Shell node = RunShell("node " + (kReaders / "read_exports.mjs").string() + " " + files);
+  ASSERT_EQ(node.exit_code, 0) << node.out;
+  std::vector<ordered_json> reads;
+  for (size_t start = 0, end; (end = node.out.find('\n', start)) != std::string::npos; start = end + 1) {
+    reads.push_back(ordered_json::parse(node.out.substr(start, end - start)));
+  }
+  ASSERT_EQ(reads.size(), 2 + flights) << node.out;
+  EXPECT_EQ(reads[0]["features"], 1 + flights + all_photos) << reads[0].dump();
+  EXPECT_EQ(reads[0]["geometries"]["LineString"], flights);
+  EXPECT_EQ(reads[0]["cameras"], all_photos);
+  EXPECT_EQ(reads[1]["features"], 1 + flights + all_photos) << reads[1].dump();
+  EXPECT_EQ(reads[1]["geometries"]["Point"], 1 + all_photos);
+  for (size_t f = 0; f < flights; ++f) {
+    const ordered_json& members = reads[2 + f]["members"];
+    for (const char* member : {"wpmz/template.kml", "wpmz/waylines.wpml"}) {
+      EXPECT_EQ(members[member]["placemarks"], waypoints[f] + 2) << member;
+      EXPECT_EQ(members[member]["photos"], photos[f]) << member;
+    }
+  }
+}
+
+TEST_F(CliExportTest, TheReadersRejectABrokenFile) {
+  // The checks above can fail: a truncated KML and a 4-value position.
+  const std::string kml = Path("broken.kml");
+  std::ofstream(kml) << "<kml xmlns=\"http://www.opengis.net/kml/2.2\"><Document>";
+  EXPECT_NE(RunShell("xmllint --noout " + kml).exit_code, 0);
+  const std::string geojson = Path("broken.geojson");
+  std::ofstream(geojson) << R"({"type":"FeatureCollection","features":[{"type":"Feature",)"
+                            R"("properties":{},"geometry":{"type":"Point","coordinates":[1,2,3,4]}}]})";
+  const Shell node = RunShell("node " + (kReaders / "read_exports.mjs").string() + " " + kml + " " + geojson);
+  EXPECT_EQ(node.exit_code, 1) << node.out;
+  EXPECT_THAT(node.out, HasSubstr("2 or 3 elements"));
+}
+
+TEST_F(CliExportTest, BadInputExitsOneWithAClearMessage) {
+  struct Case {
+    std::string args;
+    std::string message;
+  };
+  const std::string mission = " --mission " + Path("mission.json");
+  const std::vector<Case> cases = {
+      {"export" + mission + " --format plan --out " + Path("x.plan"), "--origin LAT,LON,H_AMSL is needed"},
+      {"export" + mission + " --origin 91,8,400 --format plan --out " + Path("x.plan"),
+       "latitude_deg = 91 is outside [-90, 90]"},
+      {"export" + mission + " --origin 47,8 --format plan --out " + Path("x.plan"), "--origin"},
+      {"export" + mission + " --origin 47,8,400 --format mavlink --out " + Path("x.plan"),
+       "--format mavlink is not a known format"},
+      {"export" + mission + " --origin 47,8,400 --format plan --out " + Path("x.json"),
+       "a plan export is a .plan file"},
+      {"export" + mission + " --origin 47,8,400 --format plan --firmware inav --out " + Path("x.plan"),
+       "--firmware inav"},
+      {"export" + mission + " --origin 47,8,400 --format wpml --gimbal-range -90,-60 --out " + Path("x.kmz"),
+       "outside the gimbal's range [-90, -60]"},
+      {"export --mission " + Path("none.json") + " --origin 47,8,400 --format kml --out " + Path("x.kml"),
+       "none.json"},
+  };
+  for (const Case& c : cases) {
+    const CliResult result = RunCli(c.args);
+    EXPECT_EQ(result.exit_code, 1) << c.args << "\n" << result.err;
+    EXPECT_THAT(result.err, HasSubstr(c.message)) << c.args;
+  }
+  EXPECT_FALSE(fs::exists(Path("x.plan")));
+  EXPECT_FALSE(fs::exists(Path("x.kmz")));
+}
+
+}  // namespace
+}  // namespace scanplan
