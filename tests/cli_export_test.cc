@@ -72,14 +72,15 @@ class CliExportTest : public ::testing::Test {
     const std::string d = dir_->string();
     const CliResult scene = RunCli("scene --kind castle --out " + d + "/castle.obj");
     ASSERT_EQ(scene.exit_code, 0) << scene.err;
-    const CliResult views = RunCli(
-        "views --mesh " + d + "/castle.obj --roi rect:-34,-34,34,34 --home 0,-42,3.6 "
-        "--camera PINHOLE,640,480,554.26,554.26,320,240 --gsd 0.04 --target all --out " + d +
-        "/views.json");
+    const CliResult views =
+        RunCli("views --mesh " + d +
+               "/castle.obj --roi rect:-34,-34,34,34 --home 0,-42,3.6 "
+               "--camera PINHOLE,640,480,554.26,554.26,320,240 --gsd 0.04 --target all --out " +
+               d + "/views.json");
     ASSERT_EQ(views.exit_code, 0) << views.err;
-    const CliResult plan = RunCli("plan --mesh " + d + "/castle.obj --views " + d +
-                                  "/views.json --roi rect:-40,-50,40,40 --out " + d +
-                                  "/mission.json");
+    const CliResult plan =
+        RunCli("plan --mesh " + d + "/castle.obj --views " + d +
+               "/views.json --roi rect:-40,-50,40,40 --out " + d + "/mission.json");
     ASSERT_EQ(plan.exit_code, 0) << plan.err;
   }
   static void TearDownTestSuite() {
@@ -121,7 +122,8 @@ TEST_F(CliExportTest, AllSixFormatsOfACastleMissionReadByThirdPartyParsers) {
   const CliResult plan = Export("plan", "castle.plan");
   ASSERT_EQ(plan.exit_code, 0) << plan.err;
   for (size_t f = 0; f < flights; ++f) {
-    const ordered_json json = ordered_json::parse(::scanplan::testing::ReadWholeFile(flight_file("castle", f, ".plan")));
+    const ordered_json json =
+        ordered_json::parse(::scanplan::testing::ReadWholeFile(flight_file("castle", f, ".plan")));
     size_t shots = 0;
     for (const ordered_json& item : json["mission"]["items"]) shots += item["command"] == 2000;
     EXPECT_EQ(shots, photos[f]) << f;
@@ -132,10 +134,13 @@ TEST_F(CliExportTest, AllSixFormatsOfACastleMissionReadByThirdPartyParsers) {
   const CliResult wpl = Export("waypoints", "castle.waypoints");
   ASSERT_EQ(wpl.exit_code, 0) << wpl.err;
   for (size_t f = 0; f < flights; ++f) {
-    const std::string text = ::scanplan::testing::ReadWholeFile(flight_file("castle", f, ".waypoints"));
+    const std::string text =
+        ::scanplan::testing::ReadWholeFile(flight_file("castle", f, ".waypoints"));
     EXPECT_EQ(text.rfind("QGC WPL 110\n", 0), 0u);
     size_t shots = 0;
-    for (size_t at = text.find("\t203\t"); at != std::string::npos; at = text.find("\t203\t", at + 1)) ++shots;
+    for (size_t at = text.find("\t203\t"); at != std::string::npos;
+         at = text.find("\t203\t", at + 1))
+      ++shots;
     EXPECT_EQ(shots, photos[f]) << f;
   }
 
@@ -171,8 +176,9 @@ TEST_F(CliExportTest, AllSixFormatsOfACastleMissionReadByThirdPartyParsers) {
     const std::string name = entry.path().filename().string();
     if (name.rfind("castle-", 0) != 0 || entry.path().extension() != ".csv") continue;
     ++litchi_files;
-    ogr = RunShell("ogrinfo -ro -al -so -oo X_POSSIBLE_NAMES=longitude -oo Y_POSSIBLE_NAMES=latitude " +
-              entry.path().string());
+    ogr = RunShell(
+        "ogrinfo -ro -al -so -oo X_POSSIBLE_NAMES=longitude -oo Y_POSSIBLE_NAMES=latitude " +
+        entry.path().string());
     ASSERT_EQ(ogr.exit_code, 0) << ogr.out;
     layers = OgrLayerCounts(ogr.out);
     ASSERT_EQ(layers.size(), 1u) << ogr.out;
@@ -208,7 +214,8 @@ TEST_F(CliExportTest, AllSixFormatsOfACastleMissionReadByThirdPartyParsers) {
   const Shell node = RunShell("node " + (kReaders / "read_exports.mjs").string() + " " + files);
   ASSERT_EQ(node.exit_code, 0) << node.out;
   std::vector<ordered_json> reads;
-  for (size_t start = 0, end; (end = node.out.find('\n', start)) != std::string::npos; start = end + 1) {
+  for (size_t start = 0, end; (end = node.out.find('\n', start)) != std::string::npos;
+       start = end + 1) {
     reads.push_back(ordered_json::parse(node.out.substr(start, end - start)));
   }
   ASSERT_EQ(reads.size(), 2 + flights) << node.out;
@@ -226,27 +233,43 @@ TEST_F(CliExportTest, AllSixFormatsOfACastleMissionReadByThirdPartyParsers) {
   }
 }
 
-TEST_F(CliExportTest, TheReadersRejectABrokenFile) {
+// A small mission of its own (no castle to plan) for the tests below.
+class CliExportInputTest : public ::scanplan::testing::CliTest {
+ protected:
+  void SetUp() override {
+    CliTest::SetUp();
+    Write("mission.json", R"({"format": "scanplan-mission", "version": 1, "origin": null,
+      "home": [0, 0, 20], "camera": null, "flights": [{"waypoints": [
+        {"position": [20, 30, 25], "yaw_deg": 306.87, "gimbal_pitch_deg": -38.66,
+         "capture": true, "speed_mps": 3}]}]})");
+  }
+  std::string Path(const std::string& name) const { return (dir_ / name).string(); }
+};
+
+TEST_F(CliExportInputTest, TheReadersRejectABrokenFile) {
   // The checks above can fail: a truncated KML and a 4-value position.
   const std::string kml = Path("broken.kml");
   std::ofstream(kml) << "<kml xmlns=\"http://www.opengis.net/kml/2.2\"><Document>";
   EXPECT_NE(RunShell("xmllint --noout " + kml).exit_code, 0);
   const std::string geojson = Path("broken.geojson");
-  std::ofstream(geojson) << R"({"type":"FeatureCollection","features":[{"type":"Feature",)"
-                            R"("properties":{},"geometry":{"type":"Point","coordinates":[1,2,3,4]}}]})";
-  const Shell node = RunShell("node " + (kReaders / "read_exports.mjs").string() + " " + kml + " " + geojson);
+  std::ofstream(geojson)
+      << R"({"type":"FeatureCollection","features":[{"type":"Feature",)"
+         R"("properties":{},"geometry":{"type":"Point","coordinates":[1,2,3,4]}}]})";
+  const Shell node =
+      RunShell("node " + (kReaders / "read_exports.mjs").string() + " " + kml + " " + geojson);
   EXPECT_EQ(node.exit_code, 1) << node.out;
   EXPECT_THAT(node.out, HasSubstr("2 or 3 elements"));
 }
 
-TEST_F(CliExportTest, BadInputExitsOneWithAClearMessage) {
+TEST_F(CliExportInputTest, BadInputExitsOneWithAClearMessage) {
   struct Case {
     std::string args;
     std::string message;
   };
   const std::string mission = " --mission " + Path("mission.json");
   const std::vector<Case> cases = {
-      {"export" + mission + " --format plan --out " + Path("x.plan"), "--origin LAT,LON,H_AMSL is needed"},
+      {"export" + mission + " --format plan --out " + Path("x.plan"),
+       "--origin LAT,LON,H_AMSL is needed"},
       {"export" + mission + " --origin 91,8,400 --format plan --out " + Path("x.plan"),
        "latitude_deg = 91 is outside [-90, 90]"},
       {"export" + mission + " --origin 47,8 --format plan --out " + Path("x.plan"), "--origin"},
@@ -254,12 +277,18 @@ TEST_F(CliExportTest, BadInputExitsOneWithAClearMessage) {
        "--format mavlink is not a known format"},
       {"export" + mission + " --origin 47,8,400 --format plan --out " + Path("x.json"),
        "a plan export is a .plan file"},
-      {"export" + mission + " --origin 47,8,400 --format plan --firmware inav --out " + Path("x.plan"),
+      {"export" + mission + " --origin 47,8,400 --format plan --firmware inav --out " +
+           Path("x.plan"),
        "--firmware inav"},
-      {"export" + mission + " --origin 47,8,400 --format wpml --gimbal-range -90,-60 --out " + Path("x.kmz"),
+      {"export" + mission + " --origin 47,8,400 --format wpml --gimbal-range -90,-60 --out " +
+           Path("x.kmz"),
        "outside the gimbal's range [-90, -60]"},
-      {"export --mission " + Path("none.json") + " --origin 47,8,400 --format kml --out " + Path("x.kml"),
+      {"export --mission " + Path("none.json") + " --origin 47,8,400 --format kml --out " +
+           Path("x.kml"),
        "none.json"},
+      {"export" + mission + " --origin 47,8,400 --format wpml --out " + Path("x.kmz") +
+           " --settle -1",
+       "settle_s = -1"},
   };
   for (const Case& c : cases) {
     const CliResult result = RunCli(c.args);
@@ -268,6 +297,12 @@ TEST_F(CliExportTest, BadInputExitsOneWithAClearMessage) {
   }
   EXPECT_FALSE(fs::exists(Path("x.plan")));
   EXPECT_FALSE(fs::exists(Path("x.kmz")));
+  // And the same mission with an origin exports.
+  const CliResult good = RunCli("export" + mission + " --origin 47,8,400 --format plan --out " +
+                                Path("x.plan"));
+  EXPECT_EQ(good.exit_code, 0) << good.err;
+  EXPECT_THAT(good.out, HasSubstr("1 flight(s), 1 waypoints, 1 photos -> 1 plan file(s)"));
+  EXPECT_TRUE(fs::exists(Path("x.plan")));
 }
 
 }  // namespace

@@ -58,10 +58,10 @@ Status Run(const ExportArgs& args) {
   const std::string_view extension = ExportExtension(options.format);
   const fs::path out(args.out);
   if (out.extension() != extension) {
-    return InvalidArgumentError(fmt::format(
-        "--out {}: a {} export is a {} file; use --out {}", args.out,
-        ExportFormatName(options.format), extension,
-        (out.parent_path() / out.stem()).string() + std::string(extension)));
+    return InvalidArgumentError(
+        fmt::format("--out {}: a {} export is a {} file; use --out {}", args.out,
+                    ExportFormatName(options.format), extension,
+                    (out.parent_path() / out.stem()).string() + std::string(extension)));
   }
   ASSIGN_OR_RETURN(const Mission mission, ReadMission(args.mission));
 
@@ -74,8 +74,9 @@ Status Run(const ExportArgs& args) {
     const GeodeticPoint& own = *mission.origin;
     ASSIGN_OR_RETURN(const double amsl,
                      AmslFromEllipsoidalM(own.latitude_deg, own.longitude_deg, own.height_m));
-    options.origin = ExportOrigin{
-        .latitude_deg = own.latitude_deg, .longitude_deg = own.longitude_deg, .height_amsl_m = amsl};
+    options.origin = ExportOrigin{.latitude_deg = own.latitude_deg,
+                                  .longitude_deg = own.longitude_deg,
+                                  .height_amsl_m = amsl};
   } else {
     return InvalidArgumentError(fmt::format(
         "--origin LAT,LON,H_AMSL is needed: {} has no origin (where its local frame's (0, 0, 0) "
@@ -85,22 +86,20 @@ Status Run(const ExportArgs& args) {
 
   ordered_json provenance;
   provenance["generator"] = std::string("scanplan ") + SCANPLAN_VERSION;
-  provenance["command"] =
-      fmt::format("scanplan export --mission {} --origin {},{},{} --format {} --firmware {} "
-                  "--settle {} --photo-time {} --transit-hold {} --gimbal-range {},{}",
-                  args.mission, options.origin.latitude_deg, options.origin.longitude_deg,
-                  options.origin.height_amsl_m, ExportFormatName(options.format),
-                  FirmwareName(options.firmware), options.settle_s, options.photo_s,
-                  options.transit_hold_s, options.gimbal_min_pitch_deg,
-                  options.gimbal_max_pitch_deg);
+  provenance["command"] = fmt::format(
+      "scanplan export --mission {} --origin {},{},{} --format {} --firmware {} "
+      "--settle {} --photo-time {} --transit-hold {} --gimbal-range {},{}",
+      args.mission, options.origin.latitude_deg, options.origin.longitude_deg,
+      options.origin.height_amsl_m, ExportFormatName(options.format),
+      FirmwareName(options.firmware), options.settle_s, options.photo_s, options.transit_hold_s,
+      options.gimbal_min_pitch_deg, options.gimbal_max_pitch_deg);
   provenance["mission"] = fs::path(args.mission).filename().string();
   if (mission.metadata.contains("generator")) {
     provenance["mission_generator"] = mission.metadata.at("generator");
   }
   options.provenance = std::move(provenance);
 
-  ASSIGN_OR_RETURN(const ExportResult result,
-                   ExportMission(mission, out.stem().string(), options));
+  ASSIGN_OR_RETURN(const ExportResult result, ExportMission(mission, out.stem().string(), options));
   const std::vector<ExportedFile>& files = result.files;
   for (const ExportedFile& file : files) {
     const fs::path path = out.parent_path() / file.name;
@@ -109,7 +108,8 @@ Status Run(const ExportArgs& args) {
   }
   std::printf("%s: %zu flight(s), %zu waypoints, %zu photos -> %zu %s file(s)\n",
               args.mission.c_str(), mission.flights.size(), mission.NumWaypoints(),
-              mission.NumCaptures(), files.size(), std::string(ExportFormatName(options.format)).c_str());
+              mission.NumCaptures(), files.size(),
+              std::string(ExportFormatName(options.format)).c_str());
   for (const std::string& note : result.notes) std::printf("note: %s\n", note.c_str());
   return OkStatus();
 }

@@ -56,8 +56,8 @@ StatusOr<std::string> ZipArchive(const std::vector<ZipEntry>& entries) {
                                      nullptr, Z_DEFLATED, Z_BEST_COMPRESSION,
                                      /*zip64=*/entry.bytes.size() >= 0xffffffffu ? 1 : 0);
     if (code == ZIP_OK && !entry.bytes.empty()) {
-      code = zipWriteInFileInZip(zip, entry.bytes.data(),
-                                 static_cast<unsigned>(entry.bytes.size()));
+      code =
+          zipWriteInFileInZip(zip, entry.bytes.data(), static_cast<unsigned>(entry.bytes.size()));
     }
     if (code == ZIP_OK) code = zipCloseFileInZip(zip);
     if (code != ZIP_OK) {
@@ -68,7 +68,8 @@ StatusOr<std::string> ZipArchive(const std::vector<ZipEntry>& entries) {
   if (zipClose(zip, nullptr) != ZIP_OK && status.ok()) {
     status = InternalError("minizip failed closing the archive");
   }
-  StatusOr<std::string> bytes = status.ok() ? ReadTextFile(temporary, "zip") : StatusOr<std::string>(status);
+  StatusOr<std::string> bytes =
+      status.ok() ? ReadTextFile(temporary, "zip") : StatusOr<std::string>(status);
   std::error_code ignored;
   fs::remove(temporary, ignored);
   return bytes;

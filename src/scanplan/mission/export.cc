@@ -93,14 +93,17 @@ Status ExportOptions::Check() const {
                             .height_m = origin.height_amsl_m};
   RETURN_IF_ERROR(CheckGeodeticPoint(point, "--origin"));
   if (!(origin.height_amsl_m >= -500.0 && origin.height_amsl_m <= 9000.0)) {
-    return InvalidArgumentError(fmt::format(
-        "--origin: height above mean sea level {} m is outside [-500, 9000]", origin.height_amsl_m));
+    return InvalidArgumentError(
+        fmt::format("--origin: height above mean sea level {} m is outside [-500, 9000]",
+                    origin.height_amsl_m));
   }
   if (!(settle_s >= 0.0 && settle_s <= 60.0)) {
-    return InvalidArgumentError(fmt::format("ExportOptions::settle_s = {} is outside [0, 60]", settle_s));
+    return InvalidArgumentError(
+        fmt::format("ExportOptions::settle_s = {} is outside [0, 60]", settle_s));
   }
   if (!(photo_s >= 0.0 && photo_s <= 60.0)) {
-    return InvalidArgumentError(fmt::format("ExportOptions::photo_s = {} is outside [0, 60]", photo_s));
+    return InvalidArgumentError(
+        fmt::format("ExportOptions::photo_s = {} is outside [0, 60]", photo_s));
   }
   if (!(transit_hold_s >= 0.0 && transit_hold_s <= 60.0)) {
     return InvalidArgumentError(
@@ -201,8 +204,9 @@ StatusOr<GeoMission> ToGeo(const Mission& mission, const ExportOptions& options)
   const ExportOrigin& o = options.origin;
   ASSIGN_OR_RETURN(const double origin_ellipsoid_m,
                    EllipsoidalFromAmslM(o.latitude_deg, o.longitude_deg, o.height_amsl_m));
-  const GeodeticPoint origin{
-      .latitude_deg = o.latitude_deg, .longitude_deg = o.longitude_deg, .height_m = origin_ellipsoid_m};
+  const GeodeticPoint origin{.latitude_deg = o.latitude_deg,
+                             .longitude_deg = o.longitude_deg,
+                             .height_m = origin_ellipsoid_m};
   if (mission.origin) {
     const GeodeticPoint& own = *mission.origin;
     if (std::abs(own.latitude_deg - origin.latitude_deg) > 1e-9 ||
@@ -273,7 +277,7 @@ StatusOr<GeoMission> ToGeo(const Mission& mission, const ExportOptions& options)
 }  // namespace export_internal
 
 StatusOr<ExportResult> ExportMission(const Mission& mission, std::string_view stem,
-                                                  const ExportOptions& options) {
+                                     const ExportOptions& options) {
   if (stem.empty()) return InvalidArgumentError("the export's file name stem is empty");
   ASSIGN_OR_RETURN(const export_internal::GeoMission geo, export_internal::ToGeo(mission, options));
   switch (options.format) {

@@ -135,6 +135,6 @@ struct ExportResult {
 // position and the flown path stays within 0.6 m of the planned one; the
 // notes say how far.
 StatusOr<ExportResult> ExportMission(const Mission& mission, std::string_view stem,
-                                                  const ExportOptions& options);
+                                     const ExportOptions& options);
 
 }  // namespace scanplan

@@ -76,9 +76,9 @@ Status CheckSpeeds(const std::vector<Stop>& stops, size_t flight, double min_mps
                    std::string_view format) {
   for (size_t i = 0; i < stops.size(); ++i) {
     if (stops[i].speed_mps < min_mps || stops[i].speed_mps > max_mps) {
-      return InvalidArgumentError(
-          fmt::format("{}: speed {} m/s is outside {}'s range [{}, {}] m/s", Where(flight, i, stops),
-                      stops[i].speed_mps, format, min_mps, max_mps));
+      return InvalidArgumentError(fmt::format("{}: speed {} m/s is outside {}'s range [{}, {}] m/s",
+                                              Where(flight, i, stops), stops[i].speed_mps, format,
+                                              min_mps, max_mps));
     }
   }
   return OkStatus();
@@ -134,7 +134,8 @@ std::vector<LitchiPoint> LitchiPoints(const std::vector<Stop>& stops, double* ma
     }
     if (stop.capture) points.back().photos.push_back(&stop);
   }
-  for (size_t i = 0; i + 1 < points.size(); ++i) points[i].speed_mps = points[i + 1].anchor->speed_mps;
+  for (size_t i = 0; i + 1 < points.size(); ++i)
+    points[i].speed_mps = points[i + 1].anchor->speed_mps;
   return points;
 }
 
@@ -251,24 +252,23 @@ std::string ActionGroup(const Stop& stop, size_t index, int group_id, int photo,
       "</wpml:actionTrigger>\n",
       group_id, index, index);
   int id = 0;
-  group += Action(
-      id++, "gimbalRotate",
-      fmt::format("<wpml:gimbalHeadingYawBase>north</wpml:gimbalHeadingYawBase>"
-                  "<wpml:gimbalRotateMode>absoluteAngle</wpml:gimbalRotateMode>"
-                  "<wpml:gimbalPitchRotateEnable>1</wpml:gimbalPitchRotateEnable>"
-                  "<wpml:gimbalPitchRotateAngle>{}</wpml:gimbalPitchRotateAngle>"
-                  "<wpml:gimbalRollRotateEnable>0</wpml:gimbalRollRotateEnable>"
-                  "<wpml:gimbalRollRotateAngle>0</wpml:gimbalRollRotateAngle>"
-                  "<wpml:gimbalYawRotateEnable>0</wpml:gimbalYawRotateEnable>"
-                  "<wpml:gimbalYawRotateAngle>0</wpml:gimbalYawRotateAngle>"
-                  "<wpml:gimbalRotateTimeEnable>0</wpml:gimbalRotateTimeEnable>"
-                  "<wpml:gimbalRotateTime>0</wpml:gimbalRotateTime>"
-                  "<wpml:payloadPositionIndex>0</wpml:payloadPositionIndex>",
-                  Angle(stop.pitch_deg)));
+  group += Action(id++, "gimbalRotate",
+                  fmt::format("<wpml:gimbalHeadingYawBase>north</wpml:gimbalHeadingYawBase>"
+                              "<wpml:gimbalRotateMode>absoluteAngle</wpml:gimbalRotateMode>"
+                              "<wpml:gimbalPitchRotateEnable>1</wpml:gimbalPitchRotateEnable>"
+                              "<wpml:gimbalPitchRotateAngle>{}</wpml:gimbalPitchRotateAngle>"
+                              "<wpml:gimbalRollRotateEnable>0</wpml:gimbalRollRotateEnable>"
+                              "<wpml:gimbalRollRotateAngle>0</wpml:gimbalRollRotateAngle>"
+                              "<wpml:gimbalYawRotateEnable>0</wpml:gimbalYawRotateEnable>"
+                              "<wpml:gimbalYawRotateAngle>0</wpml:gimbalYawRotateAngle>"
+                              "<wpml:gimbalRotateTimeEnable>0</wpml:gimbalRotateTimeEnable>"
+                              "<wpml:gimbalRotateTime>0</wpml:gimbalRotateTime>"
+                              "<wpml:payloadPositionIndex>0</wpml:payloadPositionIndex>",
+                              Angle(stop.pitch_deg)));
   const double settle = options.settle_s + stop.waypoint->hold_s;
   if (settle > 0.0) {
-    group += Action(id++, "hover",
-                    fmt::format("<wpml:hoverTime>{}</wpml:hoverTime>", Seconds(settle)));
+    group +=
+        Action(id++, "hover", fmt::format("<wpml:hoverTime>{}</wpml:hoverTime>", Seconds(settle)));
   }
   group += Action(id++, "takePhoto",
                   fmt::format("<wpml:fileSuffix>p{}</wpml:fileSuffix>"
@@ -389,7 +389,7 @@ std::string Waylines(const GeoMission& geo, const std::vector<Stop>& stops,
 }  // namespace
 
 StatusOr<ExportResult> ExportLitchi(const GeoMission& geo, std::string_view stem,
-                                   const ExportOptions& options) {
+                                    const ExportOptions& options) {
   ExportResult result;
   const size_t max = static_cast<size_t>(options.litchi_max_waypoints);
   double max_moved_m = 0.0;
@@ -406,7 +406,8 @@ StatusOr<ExportResult> ExportLitchi(const GeoMission& geo, std::string_view stem
                         Where(f, i, stops), Metres(height)));
       }
     }
-    const std::vector<LitchiPoint> points = LitchiPoints(stops, &max_moved_m, &moved_photos, &dropped);
+    const std::vector<LitchiPoint> points =
+        LitchiPoints(stops, &max_moved_m, &moved_photos, &dropped);
     std::vector<std::string> rows;
     for (size_t i = 0; i < points.size(); ++i) {
       const size_t stop = static_cast<size_t>(points[i].anchor - stops.data());
@@ -414,9 +415,9 @@ StatusOr<ExportResult> ExportLitchi(const GeoMission& geo, std::string_view stem
         const double d =
             (points[i].anchor->position_in_enu - points[i - 1].anchor->position_in_enu).norm();
         if (d > 1999.0) {
-          return InvalidArgumentError(fmt::format(
-              "{} is {} m from the waypoint before it; Litchi allows at most 1999 m",
-              Where(f, stop, stops), Metres(d)));
+          return InvalidArgumentError(
+              fmt::format("{} is {} m from the waypoint before it; Litchi allows at most 1999 m",
+                          Where(f, stop, stops), Metres(d)));
         }
       }
       ASSIGN_OR_RETURN(std::string row, LitchiRow(points[i], Where(f, stop, stops), options));
@@ -433,10 +434,10 @@ StatusOr<ExportResult> ExportLitchi(const GeoMission& geo, std::string_view stem
     for (size_t p = 0; p < parts.size(); ++p) {
       std::string csv = LitchiHeader();
       for (size_t i = parts[p].first; i < parts[p].second; ++i) csv += rows[i];
-      result.files.push_back(ExportedFile{
-          .name = parts.size() > 1 ? fmt::format("{}-part{}.csv", flight_stem, p + 1)
-                                   : flight_stem + ".csv",
-          .bytes = std::move(csv)});
+      result.files.push_back(
+          ExportedFile{.name = parts.size() > 1 ? fmt::format("{}-part{}.csv", flight_stem, p + 1)
+                                                : flight_stem + ".csv",
+                       .bytes = std::move(csv)});
     }
   }
   if (moved_photos > 0 || dropped > 0) {
@@ -454,17 +455,17 @@ StatusOr<ExportResult> ExportLitchi(const GeoMission& geo, std::string_view stem
 }
 
 StatusOr<ExportResult> ExportWpml(const GeoMission& geo, std::string_view stem,
-                                               const ExportOptions& options) {
+                                  const ExportOptions& options) {
   ExportResult result;
   for (size_t f = 0; f < geo.flights.size(); ++f) {
     const std::vector<Stop> stops = Stops(geo, geo.flights[f], options);
     RETURN_IF_ERROR(CheckSpeeds(stops, f, kDjiMinSpeedMps, kDjiMaxSpeedMps, "DJI WPML"));
-    ASSIGN_OR_RETURN(std::string kmz,
-                     ZipArchive({{.name = "wpmz/template.kml", .bytes = Template(geo, stops, options)},
-                                 {.name = "wpmz/waylines.wpml",
-                                  .bytes = Waylines(geo, stops, options)}}));
-    result.files.push_back(ExportedFile{
-        .name = FlightFileName(stem, f, geo.flights.size(), ".kmz"), .bytes = std::move(kmz)});
+    ASSIGN_OR_RETURN(
+        std::string kmz,
+        ZipArchive({{.name = "wpmz/template.kml", .bytes = Template(geo, stops, options)},
+                    {.name = "wpmz/waylines.wpml", .bytes = Waylines(geo, stops, options)}}));
+    result.files.push_back(ExportedFile{.name = FlightFileName(stem, f, geo.flights.size(), ".kmz"),
+                                        .bytes = std::move(kmz)});
   }
   return result;
 }

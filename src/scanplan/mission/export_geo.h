@@ -80,14 +80,14 @@ std::string XmlEscape(std::string_view text);
 
 // One exporter per format family; each returns its files.
 StatusOr<ExportResult> ExportMavlink(const GeoMission& geo, std::string_view stem,
-                                                  const ExportOptions& options);
+                                     const ExportOptions& options);
 StatusOr<ExportResult> ExportKml(const GeoMission& geo, std::string_view stem,
-                                              const ExportOptions& options);
+                                 const ExportOptions& options);
 StatusOr<ExportResult> ExportGeoJson(const GeoMission& geo, std::string_view stem,
-                                                  const ExportOptions& options);
+                                     const ExportOptions& options);
 StatusOr<ExportResult> ExportLitchi(const GeoMission& geo, std::string_view stem,
-                                                 const ExportOptions& options);
+                                    const ExportOptions& options);
 StatusOr<ExportResult> ExportWpml(const GeoMission& geo, std::string_view stem,
-                                               const ExportOptions& options);
+                                  const ExportOptions& options);
 
 }  // namespace scanplan::export_internal

@@ -25,8 +25,8 @@ using nlohmann::ordered_json;
 
 // Line colours per flight, KML's aabbggrr (opaque): yellow, magenta, cyan,
 // orange, green, blue, red, white.
-constexpr std::array<const char*, 8> kKmlColours = {
-    "ff00ffff", "ffff00ff", "ffffff00", "ff0080ff", "ff00ff00", "ffff0000", "ff0000ff", "ffffffff"};
+constexpr std::array<const char*, 8> kKmlColours = {"ff00ffff", "ffff00ff", "ffffff00", "ff0080ff",
+                                                    "ff00ff00", "ffff0000", "ff0000ff", "ffffffff"};
 
 std::string KmlCoordinate(const GeoPoint& p) {
   return fmt::format("{},{},{}", Deg9(p.longitude_deg), Deg9(p.latitude_deg),
@@ -55,7 +55,7 @@ size_t NumPhotos(const GeoFlight& flight) {
 }  // namespace
 
 StatusOr<ExportResult> ExportKml(const GeoMission& geo, std::string_view stem,
-                                              const ExportOptions& options) {
+                                 const ExportOptions& options) {
   std::string kml;
   kml += "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n";
   kml += "<!-- scanplan export: " + ProvenanceComment(options.provenance) + " -->\n";
@@ -108,13 +108,15 @@ StatusOr<ExportResult> ExportKml(const GeoMission& geo, std::string_view stem,
           Angle(wp.yaw_deg), Angle(90.0 + wp.gimbal_pitch_deg));
       kml += "      <styleUrl>#photo</styleUrl>\n";
       kml += "      <ExtendedData>" + KmlData("flight", std::to_string(f + 1)) +
-             KmlData("waypoint", std::to_string(w)) + KmlData("view_id", std::to_string(wp.view_id)) +
-             KmlData("kind", wp.kind) + KmlData("yaw_deg", Angle(wp.yaw_deg)) +
+             KmlData("waypoint", std::to_string(w)) +
+             KmlData("view_id", std::to_string(wp.view_id)) + KmlData("kind", wp.kind) +
+             KmlData("yaw_deg", Angle(wp.yaw_deg)) +
              KmlData("gimbal_pitch_deg", Angle(wp.gimbal_pitch_deg)) +
              KmlData("alt_amsl_m", Metres(gw.point.height_amsl_m)) +
              KmlData("alt_rel_takeoff_m", Metres(gw.point.height_rel_m)) + "</ExtendedData>\n";
       kml += fmt::format(
-          "      <Point><altitudeMode>absolute</altitudeMode><coordinates>{}</coordinates></Point>\n"
+          "      "
+          "<Point><altitudeMode>absolute</altitudeMode><coordinates>{}</coordinates></Point>\n"
           "    </Placemark>\n",
           KmlCoordinate(gw.point));
     }
@@ -142,7 +144,7 @@ ordered_json Heights(const GeoPoint& p) {
 }  // namespace
 
 StatusOr<ExportResult> ExportGeoJson(const GeoMission& geo, std::string_view stem,
-                                                  const ExportOptions& options) {
+                                     const ExportOptions& options) {
   ordered_json features = ordered_json::array();
   ordered_json takeoff = {{"kind", "takeoff"}};
   takeoff.update(Heights(geo.takeoff));
@@ -153,12 +155,13 @@ StatusOr<ExportResult> ExportGeoJson(const GeoMission& geo, std::string_view ste
     const GeoFlight& flight = geo.flights[f];
     ordered_json line = ordered_json::array();
     for (const GeoPoint* p : PathPoints(geo, flight)) line.push_back(Position(*p));
-    features.push_back(
-        {{"type", "Feature"},
-         {"properties",
-          {{"kind", "path"}, {"flight", f + 1}, {"photos", NumPhotos(flight)},
-           {"height_ref", "WGS84 ellipsoid (RFC 7946)"}}},
-         {"geometry", {{"type", "LineString"}, {"coordinates", std::move(line)}}}});
+    features.push_back({{"type", "Feature"},
+                        {"properties",
+                         {{"kind", "path"},
+                          {"flight", f + 1},
+                          {"photos", NumPhotos(flight)},
+                          {"height_ref", "WGS84 ellipsoid (RFC 7946)"}}},
+                        {"geometry", {{"type", "LineString"}, {"coordinates", std::move(line)}}}});
     int photo = 0;
     for (size_t w = 0; w < flight.waypoints.size(); ++w) {
       const GeoWaypoint& gw = flight.waypoints[w];

@@ -65,7 +65,7 @@ constexpr int kFrameMission = 2;         // no location
 constexpr int kFrameGlobalRelative = 3;  // relative to home (the take-off point)
 constexpr int kAutopilotPx4 = 12;        // MAV_AUTOPILOT
 constexpr int kAutopilotArduPilot = 3;
-constexpr int kVehicleQuadrotor = 2;  // MAV_TYPE
+constexpr int kVehicleQuadrotor = 2;      // MAV_TYPE
 constexpr int kAltitudeModeRelative = 1;  // QGC AltMode
 // DO_GIMBAL_MANAGER_PITCHYAW flags: ROLL_LOCK | PITCH_LOCK (yaw follows the
 // vehicle, which turns to the view's yaw).
@@ -118,11 +118,13 @@ std::vector<Item> FlightItems(const GeoMission& geo, const GeoFlight& flight,
     const double pitch = RoundAngle(w.gimbal_pitch_deg);
     const double hold = RoundMm(options.settle_s + w.hold_s);
     if (!w.capture) {
-      items.push_back(At(kNavWaypoint, geo_waypoint.point, {RoundMm(transit_hold), 0, 0, px4 ? kNaN : 0}));
+      items.push_back(
+          At(kNavWaypoint, geo_waypoint.point, {RoundMm(transit_hold), 0, 0, px4 ? kNaN : 0}));
       continue;
     }
     if (px4) {
-      items.push_back(Do(kDoGimbalManagerPitchYaw, {pitch, 0, kNaN, kNaN, kGimbalFlagsRollPitchLock, 0, 0}));
+      items.push_back(
+          Do(kDoGimbalManagerPitchYaw, {pitch, 0, kNaN, kNaN, kGimbalFlagsRollPitchLock, 0, 0}));
       items.push_back(At(kNavWaypoint, geo_waypoint.point, {hold, 0, 0, yaw}));
       items.push_back(Do(kImageStartCapture, {0, 0, 1, 0, kNaN, kNaN, kNaN}));
       items.push_back(Do(kNavDelay, {RoundMm(options.photo_s), -1, -1, -1, 0, 0, 0}));
@@ -130,12 +132,11 @@ std::vector<Item> FlightItems(const GeoMission& geo, const GeoFlight& flight,
       const double turn_s = TurnDeg(geo_waypoint.arrival_heading_deg, yaw) / options.yaw_rate_dps;
       items.push_back(At(kNavWaypoint, geo_waypoint.point, {0, 0, 0, 0}));
       items.push_back(Do(kConditionYaw, {yaw, RoundAngle(options.yaw_rate_dps), 0, 0, 0, 0, 0}));
-      items.push_back(
-          Do(kDoMountControl, {pitch, 0, 0, 0, 0, 0, kMountModeMavlinkTargeting}));
+      items.push_back(Do(kDoMountControl, {pitch, 0, 0, 0, 0, 0, kMountModeMavlinkTargeting}));
       items.push_back(Do(kConditionDelay, {std::ceil(turn_s + hold), 0, 0, 0, 0, 0, 0}));
       items.push_back(Do(kDoDigicamControl, {0, 0, 0, 0, 1, 0, 0}));
-      items.push_back(Do(kNavDelay,
-                         {std::ceil(turn_s + hold + options.photo_s), -1, -1, -1, 0, 0, 0}));
+      items.push_back(
+          Do(kNavDelay, {std::ceil(turn_s + hold + options.photo_s), -1, -1, -1, 0, 0, 0}));
     }
   }
   items.push_back(At(kNavWaypoint, geo.home, {RoundMm(transit_hold), 0, 0, px4 ? kNaN : 0}));
@@ -259,7 +260,7 @@ std::string WaypointsFile(const GeoMission& geo, size_t f, const ExportOptions& 
 }  // namespace
 
 StatusOr<ExportResult> ExportMavlink(const GeoMission& geo, std::string_view stem,
-                                                  const ExportOptions& options) {
+                                     const ExportOptions& options) {
   const bool plan = options.format == ExportFormat::kPlan;
   ExportResult result;
   for (size_t f = 0; f < geo.flights.size(); ++f) {

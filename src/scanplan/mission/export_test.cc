@@ -30,7 +30,8 @@ using ::testing::HasSubstr;
 // lon 8.545594, 488 m AMSL; home 20 m above; VP1 at ENU (20, 30, 25) and
 // VP2 at (-20, 30, 25), both looking at (0, 45, 5): yaw 306.87 and 53.13,
 // pitch -38.66. A transit waypoint between them.
-constexpr ExportOrigin kOrigin{.latitude_deg = 47.397742, .longitude_deg = 8.545594, .height_amsl_m = 488.0};
+constexpr ExportOrigin kOrigin{
+    .latitude_deg = 47.397742, .longitude_deg = 8.545594, .height_amsl_m = 488.0};
 
 Waypoint View(const Eigen::Vector3d& position, int id) {
   const Eigen::Vector3d target(0, 45, 5);
@@ -183,8 +184,10 @@ void ExpectSameXml(const std::string& a, const std::string& b) {
       continue;
     }
     // A coordinate list: the tuples and their numbers one by one.
-    const std::vector<std::string> values_a = Split(std::regex_replace(tokens_a[t], std::regex("[\\s,]+"), " "), ' ');
-    const std::vector<std::string> values_b = Split(std::regex_replace(tokens_b[t], std::regex("[\\s,]+"), " "), ' ');
+    const std::vector<std::string> values_a =
+        Split(std::regex_replace(tokens_a[t], std::regex("[\\s,]+"), " "), ' ');
+    const std::vector<std::string> values_b =
+        Split(std::regex_replace(tokens_b[t], std::regex("[\\s,]+"), " "), ' ');
     ASSERT_EQ(values_a.size(), values_b.size()) << where;
     for (size_t v = 0; v < values_a.size(); ++v) ExpectSameValue(values_a[v], values_b[v], where);
   }
@@ -217,7 +220,8 @@ const fs::path kGoldenDir = fs::path(SCANPLAN_TEST_DATA_DIR) / "export";
 // The golden file `name`; with SCANPLAN_UPDATE_GOLDEN=1 in the environment
 // it is written from `bytes` first (review the diff before committing).
 std::string Golden(const std::string& name, const std::string& bytes) {
-  if (const char* update = std::getenv("SCANPLAN_UPDATE_GOLDEN"); update && std::string(update) == "1") {
+  if (const char* update = std::getenv("SCANPLAN_UPDATE_GOLDEN");
+      update && std::string(update) == "1") {
     EXPECT_TRUE(WriteFileAtomically(kGoldenDir / name, bytes).ok());
   }
   const StatusOr<std::string> golden = ReadTextFile(kGoldenDir / name, "golden");
@@ -233,7 +237,8 @@ TEST(ExportGoldenTest, PlanPx4AndArduPilot) {
     ASSERT_EQ(result.files.size(), 1u);
     EXPECT_EQ(result.files[0].name, "demo.plan");
     const std::string golden =
-        Golden(std::string("demo_") + std::string(FirmwareName(firmware)) + ".plan", result.files[0].bytes);
+        Golden(std::string("demo_") + std::string(FirmwareName(firmware)) + ".plan",
+               result.files[0].bytes);
     ExpectSameJson(ordered_json::parse(result.files[0].bytes), ordered_json::parse(golden), "plan");
   }
 }
@@ -242,8 +247,9 @@ TEST(ExportGoldenTest, WaypointsArduPilotAndPx4) {
   for (Firmware firmware : {Firmware::kArduPilot, Firmware::kPx4}) {
     const ExportResult result = Export(DemoMission(), Options(ExportFormat::kWaypoints, firmware));
     ASSERT_EQ(result.files.size(), 1u);
-    const std::string golden = Golden(
-        std::string("demo_") + std::string(FirmwareName(firmware)) + ".waypoints", result.files[0].bytes);
+    const std::string golden =
+        Golden(std::string("demo_") + std::string(FirmwareName(firmware)) + ".waypoints",
+               result.files[0].bytes);
     ExpectSameTable(result.files[0].bytes, golden, '\t');
   }
 }
@@ -256,7 +262,8 @@ TEST(ExportGoldenTest, KmlGeoJsonLitchiWpml) {
   ExpectSameJson(ordered_json::parse(geojson.files.at(0).bytes),
                  ordered_json::parse(Golden("demo.geojson", geojson.files.at(0).bytes)), "geojson");
   const ExportResult litchi = Export(mission, Options(ExportFormat::kLitchi));
-  ExpectSameTable(litchi.files.at(0).bytes, Golden("demo_litchi.csv", litchi.files.at(0).bytes), ',');
+  ExpectSameTable(litchi.files.at(0).bytes, Golden("demo_litchi.csv", litchi.files.at(0).bytes),
+                  ',');
   const ExportResult wpml = Export(mission, Options(ExportFormat::kWpml));
   ASSERT_EQ(wpml.files.size(), 1u);
   EXPECT_EQ(wpml.files[0].name, "demo.kmz");
@@ -285,9 +292,9 @@ TEST(ExportGoldenTest, AgreesWithTheReferenceExamples) {
   EXPECT_NEAR(waypoints[0]["params"][4].get<double>(), 47.3980118, 6e-8);
   EXPECT_NEAR(waypoints[0]["params"][5].get<double>(), 8.5458589, 6e-8);
   EXPECT_NEAR(waypoints[2]["params"][5].get<double>(), 8.5453291, 6e-8);
-  EXPECT_DOUBLE_EQ(waypoints[0]["params"][6].get<double>(), 25.0);   // relative to the take-off
+  EXPECT_DOUBLE_EQ(waypoints[0]["params"][6].get<double>(), 25.0);    // relative to the take-off
   EXPECT_DOUBLE_EQ(waypoints[0]["params"][3].get<double>(), 306.87);  // yaw
-  EXPECT_TRUE(waypoints[1]["params"][3].is_null());                  // transit: the yaw mode
+  EXPECT_TRUE(waypoints[1]["params"][3].is_null());                   // transit: the yaw mode
   EXPECT_DOUBLE_EQ(waypoints[2]["params"][3].get<double>(), 53.13);
   // GeoJSON heights are ellipsoidal: 488 + N, N = 47.336 m (formats.md).
   const ExportResult geojson = Export(DemoMission(), Options(ExportFormat::kGeoJson));
@@ -340,7 +347,8 @@ TEST(ExportRulesTest, PlanFollowsMavsdkAndQgcRules) {
       EXPECT_EQ(item["doJumpId"], jump++) << where;
       ASSERT_TRUE(item["params"].is_array()) << where;
       EXPECT_EQ(item["params"].size(), 7u) << where;
-      for (const ordered_json& p : item["params"]) EXPECT_TRUE(p.is_number() || p.is_null()) << where;
+      for (const ordered_json& p : item["params"])
+        EXPECT_TRUE(p.is_number() || p.is_null()) << where;
       if (HasLocation(command)) {
         EXPECT_EQ(item["frame"], 3) << where;
         // QGC: all three altitude keys or none.
@@ -381,9 +389,9 @@ TEST(ExportRulesTest, WaypointsFileIsTabsAndLineFeeds) {
       EXPECT_EQ(lines[l].find(' '), std::string::npos) << lines[l];
       const std::vector<std::string> fields = Split(lines[l], '\t');
       ASSERT_EQ(fields.size(), 12u) << lines[l];
-      EXPECT_EQ(fields[0], std::to_string(l - 1));                // index
-      EXPECT_EQ(fields[1], l == 1 ? "1" : "0");                   // current: home only
-      EXPECT_EQ(fields[11], "1");                                 // autocontinue
+      EXPECT_EQ(fields[0], std::to_string(l - 1));  // index
+      EXPECT_EQ(fields[1], l == 1 ? "1" : "0");     // current: home only
+      EXPECT_EQ(fields[11], "1");                   // autocontinue
       const int command = std::stoi(fields[3]);
       if (l == 1) {
         EXPECT_EQ(fields[2], "0");  // home: AMSL
@@ -404,8 +412,9 @@ TEST(ExportGeodesyTest, RoundTripWithinOneMillimetreOverFiveKilometres) {
   mission.home_in_enu = {0, 0, 10};
   Flight flight;
   for (const Eigen::Vector3d& p :
-       {Eigen::Vector3d(5000, 0, 50), Eigen::Vector3d(0, 5000, 120), Eigen::Vector3d(-3535.5, -3535.5, 30),
-        Eigen::Vector3d(3535.5, -3535.5, 80), Eigen::Vector3d(1234.567, 4321.765, 99.999)}) {
+       {Eigen::Vector3d(5000, 0, 50), Eigen::Vector3d(0, 5000, 120),
+        Eigen::Vector3d(-3535.5, -3535.5, 30), Eigen::Vector3d(3535.5, -3535.5, 80),
+        Eigen::Vector3d(1234.567, 4321.765, 99.999)}) {
     Waypoint w = Transit(p);
     w.capture = true;
     flight.waypoints.push_back(w);
@@ -413,19 +422,23 @@ TEST(ExportGeodesyTest, RoundTripWithinOneMillimetreOverFiveKilometres) {
   mission.flights = {flight};
   const ExportResult result = Export(mission, Options(ExportFormat::kGeoJson));
   const ordered_json collection = ordered_json::parse(result.files.at(0).bytes);
-  const StatusOr<double> h0 = EllipsoidalFromAmslM(kOrigin.latitude_deg, kOrigin.longitude_deg, kOrigin.height_amsl_m);
+  const StatusOr<double> h0 =
+      EllipsoidalFromAmslM(kOrigin.latitude_deg, kOrigin.longitude_deg, kOrigin.height_amsl_m);
   ASSERT_TRUE(h0.ok());
-  const StatusOr<EnuFrame> frame = EnuFrame::Create(
-      {.latitude_deg = kOrigin.latitude_deg, .longitude_deg = kOrigin.longitude_deg, .height_m = *h0});
+  const StatusOr<EnuFrame> frame = EnuFrame::Create({.latitude_deg = kOrigin.latitude_deg,
+                                                     .longitude_deg = kOrigin.longitude_deg,
+                                                     .height_m = *h0});
   ASSERT_TRUE(frame.ok());
   size_t checked = 0;
   for (const ordered_json& feature : collection["features"]) {
     if (feature["properties"]["kind"] != "photo") continue;
     const ordered_json& c = feature["geometry"]["coordinates"];
-    const Eigen::Vector3d back = frame->EnuFromGeodetic(
-        {.latitude_deg = c[1].get<double>(), .longitude_deg = c[0].get<double>(), .height_m = c[2].get<double>()});
+    const Eigen::Vector3d back = frame->EnuFromGeodetic({.latitude_deg = c[1].get<double>(),
+                                                         .longitude_deg = c[0].get<double>(),
+                                                         .height_m = c[2].get<double>()});
     const Eigen::Vector3d planned = flight.waypoints[checked++].position_in_enu;
-    EXPECT_LT((back - planned).norm(), 1e-3) << planned.transpose() << " came back as " << back.transpose();
+    EXPECT_LT((back - planned).norm(), 1e-3)
+        << planned.transpose() << " came back as " << back.transpose();
   }
   EXPECT_EQ(checked, flight.waypoints.size());
   // The QGC plan's heights are relative to the take-off (here home, 10 m
@@ -437,9 +450,10 @@ TEST(ExportGeodesyTest, RoundTripWithinOneMillimetreOverFiveKilometres) {
   for (const ordered_json& item : plan["mission"]["items"]) {
     if (item["command"] != 16 || checked == flight.waypoints.size()) continue;
     const ordered_json& p = item["params"];
-    const Eigen::Vector3d back = frame->EnuFromGeodetic({.latitude_deg = p[4].get<double>(),
-                                                         .longitude_deg = p[5].get<double>(),
-                                                         .height_m = *h0 + 10.0 + p[6].get<double>()});
+    const Eigen::Vector3d back =
+        frame->EnuFromGeodetic({.latitude_deg = p[4].get<double>(),
+                                .longitude_deg = p[5].get<double>(),
+                                .height_m = *h0 + 10.0 + p[6].get<double>()});
     EXPECT_LT((back - flight.waypoints[checked++].position_in_enu).norm(), 1e-3);
   }
   EXPECT_EQ(checked, flight.waypoints.size());
@@ -556,7 +570,8 @@ TEST(ExportLitchiTest, PhotosCloserThanLitchisSpacingShareAWaypoint) {
   for (int extra = 0; extra < 3; ++extra) {
     mission.flights[0].waypoints.insert(mission.flights[0].waypoints.begin() + 1, near);
   }
-  const StatusOr<ExportResult> five = ExportMission(mission, "demo", Options(ExportFormat::kLitchi));
+  const StatusOr<ExportResult> five =
+      ExportMission(mission, "demo", Options(ExportFormat::kLitchi));
   ASSERT_FALSE(five.ok());
   EXPECT_THAT(five.status().message(), HasSubstr("5 photos within Litchi's 0.6 m minimum spacing"));
 }
@@ -594,13 +609,15 @@ TEST(ExportBadInputTest, ClearMessages) {
   {
     Mission m = DemoMission();
     m.flights[0].waypoints[2].gimbal_pitch_deg = 45;
-    cases.push_back({"pitch", m, Options(ExportFormat::kWpml),
-                     "flight 1 waypoint 2: gimbal pitch 45 deg is outside the gimbal's range [-90, 30]"});
+    cases.push_back(
+        {"pitch", m, Options(ExportFormat::kWpml),
+         "flight 1 waypoint 2: gimbal pitch 45 deg is outside the gimbal's range [-90, 30]"});
   }
   {
     Mission m = DemoMission();
     m.flights[0].waypoints[1].speed_mps = 20;
-    cases.push_back({"dji speed", m, Options(ExportFormat::kWpml), "speed 20 m/s is outside DJI WPML's range"});
+    cases.push_back(
+        {"dji speed", m, Options(ExportFormat::kWpml), "speed 20 m/s is outside DJI WPML's range"});
     cases.push_back({"litchi speed", m, Options(ExportFormat::kLitchi), "outside Litchi's range"});
   }
   {
@@ -611,7 +628,8 @@ TEST(ExportBadInputTest, ClearMessages) {
   {
     Mission m = DemoMission();
     m.flights[0].waypoints[0].position_in_enu.z() = 700;
-    cases.push_back({"litchi height", m, Options(ExportFormat::kLitchi), "outside Litchi's -200..500 m"});
+    cases.push_back(
+        {"litchi height", m, Options(ExportFormat::kLitchi), "outside Litchi's -200..500 m"});
   }
   for (const Case& c : cases) {
     const StatusOr<ExportResult> result = ExportMission(c.mission, "demo", c.options);
@@ -625,9 +643,11 @@ TEST(ExportBadInputTest, ClearMessages) {
 
 TEST(ExportBadInputTest, TheMissionsOwnOriginIsAccepted) {
   Mission m = DemoMission();
-  const StatusOr<double> h = EllipsoidalFromAmslM(kOrigin.latitude_deg, kOrigin.longitude_deg, kOrigin.height_amsl_m);
+  const StatusOr<double> h =
+      EllipsoidalFromAmslM(kOrigin.latitude_deg, kOrigin.longitude_deg, kOrigin.height_amsl_m);
   ASSERT_TRUE(h.ok());
-  m.origin = GeodeticPoint{.latitude_deg = kOrigin.latitude_deg, .longitude_deg = kOrigin.longitude_deg, .height_m = *h};
+  m.origin = GeodeticPoint{
+      .latitude_deg = kOrigin.latitude_deg, .longitude_deg = kOrigin.longitude_deg, .height_m = *h};
   EXPECT_TRUE(ExportMission(m, "demo", Options(ExportFormat::kPlan)).ok());
 }
 
