@@ -13,7 +13,7 @@
 
 #include <cmath>
 
-#include "scanplan/io/zip_writer.h"
+#include "scanplan/io/zip_archive.h"
 #include "scanplan/mission/export_geo.h"
 
 namespace scanplan::export_internal {

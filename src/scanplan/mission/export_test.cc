@@ -2,7 +2,6 @@
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
-#include <minizip/unzip.h>
 #include <unistd.h>
 
 #include <cmath>
@@ -18,6 +17,7 @@
 
 #include "scanplan/geometry/geodesy.h"
 #include "scanplan/io/file_util.h"
+#include "scanplan/io/zip_archive.h"
 
 namespace scanplan {
 namespace {
@@ -194,25 +194,13 @@ void ExpectSameXml(const std::string& a, const std::string& b) {
 }
 
 std::map<std::string, std::string> Unzip(const std::string& archive) {
-  const fs::path path =
-      fs::temp_directory_path() / ("scanplan_export_test_" + std::to_string(::getpid()) + ".kmz");
-  std::ofstream(path, std::ios::binary) << archive;
-  std::map<std::string, std::string> entries;
-  unzFile zip = unzOpen64(path.c_str());
-  if (zip == nullptr) return entries;
-  for (int code = unzGoToFirstFile(zip); code == UNZ_OK; code = unzGoToNextFile(zip)) {
-    char name[512];
-    unz_file_info64 info;
-    unzGetCurrentFileInfo64(zip, &info, name, sizeof(name), nullptr, 0, nullptr, 0);
-    unzOpenCurrentFile(zip);
-    std::string bytes(info.uncompressed_size, '\0');
-    unzReadCurrentFile(zip, bytes.data(), static_cast<unsigned>(bytes.size()));
-    EXPECT_EQ(unzCloseCurrentFile(zip), UNZ_OK) << name;
-    entries[name] = bytes;
+  const StatusOr<std::vector<ZipEntry>> entries = UnzipArchive(archive, "demo.kmz");
+  EXPECT_TRUE(entries.ok()) << entries.status().ToString();
+  std::map<std::string, std::string> read;
+  if (entries.ok()) {
+    for (const ZipEntry& entry : *entries) read[entry.name] = entry.bytes;
   }
-  unzClose(zip);
-  fs::remove(path);
-  return entries;
+  return read;
 }
 
 const fs::path kGoldenDir = fs::path(SCANPLAN_TEST_DATA_DIR) / "export";

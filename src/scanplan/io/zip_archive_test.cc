@@ -1,51 +1,27 @@
-#include "scanplan/io/zip_writer.h"
+#include "scanplan/io/zip_archive.h"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
-#include <minizip/unzip.h>
-#include <unistd.h>
 
-#include <filesystem>
-#include <fstream>
 #include <map>
 #include <string>
 
 namespace scanplan {
 namespace {
 
-namespace fs = std::filesystem;
 using ::testing::HasSubstr;
 
-// Reads every entry of a ZIP archive held in memory with minizip's reader.
 std::map<std::string, std::string> Unzip(const std::string& archive) {
-  const fs::path path =
-      fs::temp_directory_path() / ("scanplan_zip_test_" + std::to_string(::getpid()) + ".zip");
-  std::ofstream(path, std::ios::binary) << archive;
-  std::map<std::string, std::string> entries;
-  unzFile zip = unzOpen64(path.c_str());
-  EXPECT_NE(zip, nullptr);
-  if (zip == nullptr) return entries;
-  for (int code = unzGoToFirstFile(zip); code == UNZ_OK; code = unzGoToNextFile(zip)) {
-    char name[512];
-    unz_file_info64 info;
-    EXPECT_EQ(unzGetCurrentFileInfo64(zip, &info, name, sizeof(name), nullptr, 0, nullptr, 0),
-              UNZ_OK);
-    EXPECT_EQ(info.compression_method, 8u) << name;  // deflate
-    EXPECT_EQ(unzOpenCurrentFile(zip), UNZ_OK);
-    std::string bytes(info.uncompressed_size, '\0');
-    if (!bytes.empty()) {
-      EXPECT_EQ(unzReadCurrentFile(zip, bytes.data(), static_cast<unsigned>(bytes.size())),
-                static_cast<int>(bytes.size()));
-    }
-    EXPECT_EQ(unzCloseCurrentFile(zip), UNZ_OK);  // checks the CRC
-    entries[name] = bytes;
+  const StatusOr<std::vector<ZipEntry>> entries = UnzipArchive(archive, "test.zip");
+  EXPECT_TRUE(entries.ok()) << entries.status().ToString();
+  std::map<std::string, std::string> read;
+  if (entries.ok()) {
+    for (const ZipEntry& entry : *entries) read[entry.name] = entry.bytes;
   }
-  unzClose(zip);
-  fs::remove(path);
-  return entries;
+  return read;
 }
 
-TEST(ZipWriterTest, EntriesReadBackAndBytesAreDeterministic) {
+TEST(ZipArchiveTest, EntriesReadBackAndBytesAreDeterministic) {
   const std::string big(100000, 'x');
   const std::vector<ZipEntry> entries = {
       {.name = "wpmz/template.kml", .bytes = "<kml/>\n"},
@@ -66,7 +42,19 @@ TEST(ZipWriterTest, EntriesReadBackAndBytesAreDeterministic) {
   EXPECT_EQ(*ZipArchive(entries), *archive);
 }
 
-TEST(ZipWriterTest, BadNamesAreRefused) {
+TEST(ZipArchiveTest, DamagedArchivesAreDataLoss) {
+  const StatusOr<std::string> archive =
+      ZipArchive({{.name = "a.txt", .bytes = std::string(5000, 'a')}});
+  ASSERT_TRUE(archive.ok());
+  EXPECT_EQ(UnzipArchive("not a zip", "x.kmz").status().code(), StatusCode::kDataLoss);
+  EXPECT_THAT(UnzipArchive("not a zip", "x.kmz").status().message(), HasSubstr("x.kmz"));
+  // A flipped byte inside the deflated data: the CRC check catches it.
+  std::string damaged = *archive;
+  damaged[60] = static_cast<char>(damaged[60] ^ 0x5a);
+  EXPECT_FALSE(UnzipArchive(damaged, "x.kmz").ok());
+}
+
+TEST(ZipArchiveTest, BadNamesAreRefused) {
   for (const char* name : {"", "/abs.txt", "a/../b.txt", "folder/"}) {
     const StatusOr<std::string> archive = ZipArchive({{.name = name, .bytes = "x"}});
     ASSERT_FALSE(archive.ok()) << name;

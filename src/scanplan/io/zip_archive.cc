@@ -1,6 +1,7 @@
-#include "scanplan/io/zip_writer.h"
+#include "scanplan/io/zip_archive.h"
 
 #include <fmt/format.h>
+#include <minizip/unzip.h>
 #include <minizip/zip.h>
 #include <unistd.h>
 #include <zlib.h>
@@ -15,6 +16,14 @@ namespace scanplan {
 namespace {
 
 namespace fs = std::filesystem;
+
+// minizip (Debian's 1.1) reads and writes only files: a private temporary
+// file per call.
+fs::path TemporaryZip() {
+  static std::atomic<int> counter{0};
+  return fs::temp_directory_path() /
+         fmt::format("scanplan_zip_{}_{}.zip", ::getpid(), counter.fetch_add(1));
+}
 
 Status CheckName(const std::string& name, std::set<std::string>& seen) {
   if (name.empty() || name.front() == '/' || name.back() == '/') {
@@ -37,12 +46,7 @@ StatusOr<std::string> ZipArchive(const std::vector<ZipEntry>& entries) {
   std::set<std::string> seen;
   for (const ZipEntry& entry : entries) RETURN_IF_ERROR(CheckName(entry.name, seen));
 
-  // minizip (Debian's 1.1) writes only to files: build the archive in a
-  // private temporary file and read it back.
-  static std::atomic<int> counter{0};
-  const fs::path temporary =
-      fs::temp_directory_path() /
-      fmt::format("scanplan_zip_{}_{}.zip", ::getpid(), counter.fetch_add(1));
+  const fs::path temporary = TemporaryZip();
   zipFile zip = zipOpen64(temporary.c_str(), APPEND_STATUS_CREATE);
   if (zip == nullptr) {
     return InternalError(fmt::format("cannot create the zip file {}", temporary.string()));
@@ -73,6 +77,46 @@ StatusOr<std::string> ZipArchive(const std::vector<ZipEntry>& entries) {
   std::error_code ignored;
   fs::remove(temporary, ignored);
   return bytes;
+}
+
+StatusOr<std::vector<ZipEntry>> UnzipArchive(const std::string& archive, std::string_view source) {
+  const fs::path temporary = TemporaryZip();
+  RETURN_IF_ERROR(WriteFileAtomically(temporary, archive));
+  std::vector<ZipEntry> entries;
+  Status status;
+  unzFile zip = unzOpen64(temporary.c_str());
+  if (zip == nullptr) {
+    status = DataLossError(fmt::format("{}: not a ZIP archive", source));
+  } else {
+    for (int code = unzGoToFirstFile(zip); status.ok() && code != UNZ_END_OF_LIST_OF_FILE;
+         code = unzGoToNextFile(zip)) {
+      char name[1024];
+      unz_file_info64 info;
+      if (code != UNZ_OK ||
+          unzGetCurrentFileInfo64(zip, &info, name, sizeof(name), nullptr, 0, nullptr, 0) !=
+              UNZ_OK ||
+          unzOpenCurrentFile(zip) != UNZ_OK) {
+        status = DataLossError(fmt::format("{}: a broken ZIP entry", source));
+        break;
+      }
+      ZipEntry entry{.name = name, .bytes = std::string(info.uncompressed_size, '\0')};
+      const int read = entry.bytes.empty()
+                           ? 0
+                           : unzReadCurrentFile(zip, entry.bytes.data(),
+                                                static_cast<unsigned>(entry.bytes.size()));
+      // Closing checks the CRC of what was read.
+      if (unzCloseCurrentFile(zip) != UNZ_OK || read != static_cast<int>(entry.bytes.size())) {
+        status = DataLossError(fmt::format("{}: ZIP entry {} is damaged", source, entry.name));
+        break;
+      }
+      entries.push_back(std::move(entry));
+    }
+    unzClose(zip);
+  }
+  std::error_code ignored;
+  fs::remove(temporary, ignored);
+  if (!status.ok()) return status;
+  return entries;
 }
 
 }  // namespace scanplan
