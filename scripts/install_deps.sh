@@ -19,6 +19,8 @@ packages=(
   colmap
   # third-party readers used by tests of the exports (and node for the npm ones)
   gdal-bin libxml2-utils nodejs
+  # the viewer page's test (headless)
+  chromium
 )
 
 missing=()
@@ -41,12 +43,14 @@ else
   DEBIAN_FRONTEND=noninteractive "${sudo_cmd[@]}" apt-get install -y --no-install-recommends "${missing[@]}"
 fi
 
-# The npm parsers the export tests read our files with (tests/js), at the
-# versions package-lock.json pins; reinstalled only when the lock changes.
-js=tests/js
-stamp=$js/node_modules/.scanplan-installed-lock.json
-if ! cmp -s "$js/package-lock.json" "$stamp" 2>/dev/null; then
-  echo "install_deps: npm ci in $js"
-  npm ci --prefix "$js" --no-audit --no-fund
-  cp "$js/package-lock.json" "$stamp"
-fi
+# The npm packages of the viewer page (viewer: three.js, esbuild) and of the
+# export tests' third-party readers (tests/js), at the versions their
+# package-lock.json pins; reinstalled only when a lock changes.
+for js in viewer tests/js; do
+  stamp=$js/node_modules/.scanplan-installed-lock.json
+  if ! cmp -s "$js/package-lock.json" "$stamp" 2>/dev/null; then
+    echo "install_deps: npm ci in $js"
+    npm ci --prefix "$js" --no-audit --no-fund
+    cp "$js/package-lock.json" "$stamp"
+  fi
+done

@@ -46,5 +46,6 @@ Command RegisterPlan(CLI::App& app);
 Command RegisterScan(CLI::App& app);
 Command RegisterEval(CLI::App& app);
 Command RegisterExport(CLI::App& app);
+Command RegisterView(CLI::App& app);
 
 }  // namespace scanplan::cli

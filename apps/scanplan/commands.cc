@@ -16,6 +16,7 @@ std::vector<Command> RegisterCommands(CLI::App& app) {
       RegisterBench(app),
       RegisterEval(app),
       RegisterExport(app),
+      RegisterView(app),
   };
 }
 

@@ -45,6 +45,7 @@ struct FlyArgs {
   int samples = RenderOptions{}.samples_per_axis;
   bool depth = false;
   bool allow_collisions = false;
+  std::string name_prefix;
 };
 
 std::string Point(const Eigen::Vector3d& v) {
@@ -82,6 +83,7 @@ Status Run(const FlyArgs& args) {
   const FlyOptions fly_options{.check = check_options,
                                .render_set = set_options,
                                .allow_collisions = args.allow_collisions,
+                               .name_prefix = args.name_prefix,
                                .scene_name = args.scene,
                                .mission_name = args.mission};
   RETURN_IF_ERROR(fly_options.Check());
@@ -131,6 +133,8 @@ Command RegisterFly(CLI::App& app) {
   sub->add_option("--samples", args->samples, "Supersampling: N x N rays per pixel")
       ->check(CLI::Range(1, 16))
       ->capture_default_str();
+  sub->add_option("--name-prefix", args->name_prefix,
+                  "Put this before every photo name (the scan loop uses \"iNN_\")");
   sub->add_flag("--depth", args->depth, "Also write COLMAP depth maps (depth/<name>.bin)");
   sub->add_flag("--allow-collisions", args->allow_collisions,
                 "Report clearance violations but render the photos anyway (exit code 0)");
