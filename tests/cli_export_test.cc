@@ -14,7 +14,6 @@
 #include <fstream>
 #include <map>
 #include <nlohmann/json.hpp>
-#include <regex>
 #include <string>
 #include <vector>
 
@@ -47,13 +46,17 @@ Shell RunShell(const std::string& command) {
   return shell;
 }
 
-// ogrinfo -so's "Layer name: X" ... "Feature Count: N" pairs.
+// ogrinfo -so's "Layer name: X" ... "Feature Count: N" pairs (by hand:
+// GCC 12's std::regex trips -Wmaybe-uninitialized under the sanitizers).
 std::map<std::string, int> OgrLayerCounts(const std::string& ogrinfo) {
   std::map<std::string, int> counts;
-  static const std::regex kLayer("Layer name: ([^\\n]+)\\n[\\s\\S]*?Feature Count: (\\d+)");
-  for (auto it = std::sregex_iterator(ogrinfo.begin(), ogrinfo.end(), kLayer);
-       it != std::sregex_iterator(); ++it) {
-    counts[(*it)[1].str()] = std::stoi((*it)[2].str());
+  const std::string layer = "Layer name: ", count = "Feature Count: ";
+  for (size_t at = ogrinfo.find(layer); at != std::string::npos; at = ogrinfo.find(layer, at)) {
+    at += layer.size();
+    const std::string name = ogrinfo.substr(at, ogrinfo.find('\n', at) - at);
+    const size_t c = ogrinfo.find(count, at);
+    if (c == std::string::npos) break;
+    counts[name] = std::stoi(ogrinfo.substr(c + count.size()));
   }
   return counts;
 }
@@ -298,8 +301,8 @@ TEST_F(CliExportInputTest, BadInputExitsOneWithAClearMessage) {
   EXPECT_FALSE(fs::exists(Path("x.plan")));
   EXPECT_FALSE(fs::exists(Path("x.kmz")));
   // And the same mission with an origin exports.
-  const CliResult good = RunCli("export" + mission + " --origin 47,8,400 --format plan --out " +
-                                Path("x.plan"));
+  const CliResult good =
+      RunCli("export" + mission + " --origin 47,8,400 --format plan --out " + Path("x.plan"));
   EXPECT_EQ(good.exit_code, 0) << good.err;
   EXPECT_THAT(good.out, HasSubstr("1 flight(s), 1 waypoints, 1 photos -> 1 plan file(s)"));
   EXPECT_TRUE(fs::exists(Path("x.plan")));

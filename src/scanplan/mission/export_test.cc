@@ -4,12 +4,12 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <map>
-#include <regex>
 #include <set>
 #include <sstream>
 #include <string>
@@ -159,18 +159,44 @@ void ExpectSameTable(const std::string& a, const std::string& b, char separator)
 // XML as a sequence of tags and texts (whitespace between tags ignored,
 // comments dropped), compared tag by tag and value by value.
 std::vector<std::string> XmlTokens(const std::string& xml) {
-  static const std::regex kToken("<!--[\\s\\S]*?-->|<[^>]+>|[^<]+");
+  // By hand rather than std::regex (GCC 12's regex trips
+  // -Wmaybe-uninitialized under the sanitizers' -O1).
   std::vector<std::string> tokens;
-  for (auto it = std::sregex_iterator(xml.begin(), xml.end(), kToken); it != std::sregex_iterator();
-       ++it) {
-    std::string token = it->str();
-    if (token.rfind("<!--", 0) == 0) continue;
+  auto push = [&](std::string token) {
     const size_t first = token.find_first_not_of(" \t\r\n");
-    if (first == std::string::npos) continue;
-    token = token.substr(first, token.find_last_not_of(" \t\r\n") - first + 1);
-    tokens.push_back(token);
+    if (first == std::string::npos) return;
+    tokens.push_back(token.substr(first, token.find_last_not_of(" \t\r\n") - first + 1));
+  };
+  for (size_t at = 0; at < xml.size();) {
+    if (xml.compare(at, 4, "<!--") == 0) {
+      const size_t end = xml.find("-->", at);
+      at = end == std::string::npos ? xml.size() : end + 3;
+    } else if (xml[at] == '<') {
+      const size_t end = std::min(xml.find('>', at), xml.size() - 1);
+      push(xml.substr(at, end - at + 1));
+      at = end + 1;
+    } else {
+      const size_t end = std::min(xml.find('<', at), xml.size());
+      push(xml.substr(at, end - at));
+      at = end;
+    }
   }
   return tokens;
+}
+
+// The values of a text: split at whitespace and commas (KML coordinates).
+std::vector<std::string> Values(const std::string& text) {
+  std::vector<std::string> values;
+  std::string value;
+  for (char c : text + " ") {
+    if (c == ',' || c == ' ' || c == '\n' || c == '\t' || c == '\r') {
+      if (!value.empty()) values.push_back(value);
+      value.clear();
+    } else {
+      value += c;
+    }
+  }
+  return values;
 }
 
 void ExpectSameXml(const std::string& a, const std::string& b) {
@@ -184,10 +210,8 @@ void ExpectSameXml(const std::string& a, const std::string& b) {
       continue;
     }
     // A coordinate list: the tuples and their numbers one by one.
-    const std::vector<std::string> values_a =
-        Split(std::regex_replace(tokens_a[t], std::regex("[\\s,]+"), " "), ' ');
-    const std::vector<std::string> values_b =
-        Split(std::regex_replace(tokens_b[t], std::regex("[\\s,]+"), " "), ' ');
+    const std::vector<std::string> values_a = Values(tokens_a[t]);
+    const std::vector<std::string> values_b = Values(tokens_b[t]);
     ASSERT_EQ(values_a.size(), values_b.size()) << where;
     for (size_t v = 0; v < values_a.size(); ++v) ExpectSameValue(values_a[v], values_b[v], where);
   }
