@@ -20,4 +20,6 @@ mkdir -p "$out"
 
 "$bin" --version
 "$bin" scan --kind castle --out "$out"
+"$bin" view "$out" --out "$out/view"
 echo "demo: the report is $out/report.md (figures in $out/figures/, every iteration in $out/iter_NN/)"
+echo "demo: the 3D view is $out/view/index.html (open it in a browser; no network needed)"

@@ -66,10 +66,11 @@ StatusOr<ScanViewSummary> WriteScanView(const std::filesystem::path& work_dir,
 // vertex clustering on a cubic grid (each cell's vertices merged into their
 // mean, colour averaged, triangles that collapse dropped), the cell doubled
 // from 1/1000 of the bounding box's diagonal until the count fits. Hand
-// written: it is a few lines, linear, deterministic, and display-only; an
-// edge-collapse simplifier (CGAL) keeps shape better but takes far longer
-// on the 400k-triangle preview meshes. A mesh within the limit is returned
-// as it is (positions, triangles, colours). `mesh` must be valid.
+// written (a few lines, linear, deterministic, display-only) because the
+// project's edge-collapse simplifier (analysis/simplify.h, CGAL) drops the
+// vertex colours the page shows coverage with, and is far slower on the
+// 400k-triangle preview meshes. A mesh within the limit is returned as it
+// is (positions, triangles, colours). `mesh` must be valid.
 TriangleMesh DecimateForDisplay(const TriangleMesh& mesh, size_t max_triangles);
 
 // Standard base64 (RFC 4648, with '=' padding) of `size` bytes.
