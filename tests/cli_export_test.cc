@@ -29,22 +29,7 @@ using ::scanplan::testing::CliResult;
 using ::scanplan::testing::RunCli;
 using ::testing::HasSubstr;
 
-struct Shell {
-  int exit_code = -1;
-  std::string out;  // stdout and stderr
-};
-
-Shell RunShell(const std::string& command) {
-  Shell shell;
-  FILE* pipe = ::popen((command + " 2>&1").c_str(), "r");
-  if (pipe == nullptr) return shell;
-  char buffer[4096];
-  size_t n;
-  while ((n = std::fread(buffer, 1, sizeof(buffer), pipe)) > 0) shell.out.append(buffer, n);
-  const int status = ::pclose(pipe);
-  shell.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return shell;
-}
+using ::scanplan::testing::RunShell;
 
 // ogrinfo -so's "Layer name: X" ... "Feature Count: N" pairs (by hand:
 // GCC 12's std::regex trips -Wmaybe-uninitialized under the sanitizers).
@@ -151,9 +136,9 @@ TEST_F(CliExportTest, AllSixFormatsOfACastleMissionReadByThirdPartyParsers) {
   // the document's layer: the take-off), togeojson.
   const CliResult kml = Export("kml", "castle.kml");
   ASSERT_EQ(kml.exit_code, 0) << kml.err;
-  Shell lint = RunShell("xmllint --noout " + Path("castle.kml"));
+  CliResult lint = RunShell("xmllint --noout " + Path("castle.kml"));
   EXPECT_EQ(lint.exit_code, 0) << lint.out;
-  Shell ogr = RunShell("ogrinfo -ro -al -so " + Path("castle.kml"));
+  CliResult ogr = RunShell("ogrinfo -ro -al -so " + Path("castle.kml"));
   ASSERT_EQ(ogr.exit_code, 0) << ogr.out;
   std::map<std::string, int> layers = OgrLayerCounts(ogr.out);
   EXPECT_EQ(layers["castle"], 1) << ogr.out;
@@ -214,7 +199,7 @@ TEST_F(CliExportTest, AllSixFormatsOfACastleMissionReadByThirdPartyParsers) {
   // The npm parsers.
   std::string files = Path("castle.kml") + " " + Path("castle.geojson");
   for (const std::string& kmz : kmz_files) files += " " + kmz;
-  const Shell node = RunShell("node " + (kReaders / "read_exports.mjs").string() + " " + files);
+  const CliResult node = RunShell("node " + (kReaders / "read_exports.mjs").string() + " " + files);
   ASSERT_EQ(node.exit_code, 0) << node.out;
   std::vector<ordered_json> reads;
   for (size_t start = 0, end; (end = node.out.find('\n', start)) != std::string::npos;
@@ -258,7 +243,7 @@ TEST_F(CliExportInputTest, TheReadersRejectABrokenFile) {
   std::ofstream(geojson)
       << R"({"type":"FeatureCollection","features":[{"type":"Feature",)"
          R"("properties":{},"geometry":{"type":"Point","coordinates":[1,2,3,4]}}]})";
-  const Shell node =
+  const CliResult node =
       RunShell("node " + (kReaders / "read_exports.mjs").string() + " " + kml + " " + geojson);
   EXPECT_EQ(node.exit_code, 1) << node.out;
   EXPECT_THAT(node.out, HasSubstr("2 or 3 elements"));

@@ -51,6 +51,20 @@ inline CliResult RunCli(const std::string& args) {
   return result;
 }
 
+// Runs a shell command (a third-party tool: ogrinfo, xmllint, node) and
+// returns its exit code and stdout+stderr together.
+inline CliResult RunShell(const std::string& command) {
+  CliResult result;
+  FILE* pipe = ::popen((command + " 2>&1").c_str(), "r");
+  if (pipe == nullptr) return result;
+  char buffer[4096];
+  size_t n;
+  while ((n = std::fread(buffer, 1, sizeof(buffer), pipe)) > 0) result.out.append(buffer, n);
+  const int status = ::pclose(pipe);
+  result.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return result;
+}
+
 // A fixture with a fresh folder per test, removed afterwards:
 // <tmp>/scanplan_cli_<pid>_<test name>.
 class CliTest : public ::testing::Test {

@@ -34,18 +34,6 @@ using ::testing::HasSubstr;
 constexpr char kCamera[] = "PINHOLE,320,240,277.1,277.1,160,120";
 constexpr char kRoi[] = "rect:-20,-20,20,20";
 
-std::string Shell(const std::string& command, int* exit_code) {
-  std::string out;
-  FILE* pipe = ::popen((command + " 2>&1").c_str(), "r");
-  if (pipe == nullptr) return out;
-  char buffer[4096];
-  size_t n;
-  while ((n = std::fread(buffer, 1, sizeof(buffer), pipe)) > 0) out.append(buffer, n);
-  const int status = ::pclose(pipe);
-  *exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return out;
-}
-
 class CliViewTest : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
@@ -170,12 +158,12 @@ TEST_F(CliViewTest, PageShowsEveryLayerOfTheWorkFolder) {
   EXPECT_GT(it1["deficient"]["num_triangles"].get<int>(), 0);
 
   // Headless Chromium draws them: counts read from the page.
-  int code = -1;
   const fs::path capture =
       fs::path(SCANPLAN_TEST_DATA_DIR).parent_path().parent_path() / "viewer" / "capture.mjs";
-  const std::string out = Shell(
-      "node " + capture.string() + " " + page.string() + " " + (*dir_ / "capture").string(), &code);
-  ASSERT_EQ(code, 0) << out;
+  const CliResult captured = ::scanplan::testing::RunShell(
+      "node " + capture.string() + " " + page.string() + " " + (*dir_ / "capture").string());
+  ASSERT_EQ(captured.exit_code, 0) << captured.out;
+  const std::string& out = captured.out;
   // capture.mjs prints one JSON line (the last line starting with '{').
   std::string line;
   for (size_t start = 0; start < out.size();) {
