@@ -191,11 +191,14 @@ TEST_F(CliViewTest, PageShowsEveryLayerOfTheWorkFolder) {
   EXPECT_EQ(result["file_counts"], counts);
 }
 
-TEST_F(CliViewTest, NotAWorkFolderExitsOne) {
+// Needs no work folder of its own (the suite's takes half a minute).
+class CliViewInputTest : public ::scanplan::testing::CliTest {};
+
+TEST_F(CliViewInputTest, NotAWorkFolderExitsOne) {
   const CliResult result =
-      RunCli("view " + (*dir_ / "nowhere").string() + " --out " + (*dir_ / "p2").string());
+      RunCli("view " + (dir_ / "nowhere").string() + " --out " + (dir_ / "page").string());
   EXPECT_EQ(result.exit_code, 1);
-  EXPECT_THAT(result.err, HasSubstr("scan.json"));
+  EXPECT_THAT(result.err, HasSubstr((dir_ / "nowhere" / "scan.json").string()));
 }
 
 }  // namespace
