@@ -151,6 +151,20 @@ StatusOr<std::vector<CoverageView>> CoverageViewsFromModel(const ColmapModel& mo
   return views;
 }
 
+StatusOr<std::vector<CoverageView>> CoverageViewsFromMission(const Mission& mission,
+                                                             const Camera& camera) {
+  RETURN_IF_ERROR(camera.Validate().WithContext("CoverageViewsFromMission: camera"));
+  std::vector<CoverageView> views;
+  for (const Flight& flight : mission.flights) {
+    for (const Waypoint& waypoint : flight.waypoints) {
+      if (waypoint.capture) {
+        views.push_back(CoverageView{.camera = camera, .cam_from_world = waypoint.CamFromWorld()});
+      }
+    }
+  }
+  return views;
+}
+
 StatusOr<CoverageResult> ComputeCoverage(const TriangleMesh& mesh,
                                          std::span<const CoverageView> views,
                                          const CoverageOptions& options) {

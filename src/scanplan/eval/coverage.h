@@ -71,6 +71,7 @@
 #include "scanplan/geometry/sampling.h"
 #include "scanplan/geometry/transform.h"
 #include "scanplan/io/colmap_model.h"
+#include "scanplan/io/mission.h"
 #include "scanplan/util/status.h"
 
 namespace scanplan {
@@ -167,6 +168,14 @@ struct CoverageResult {
 // INVALID_ARGUMENT "image <id> (<name>): camera <id> is not in the model"
 // (cannot happen for a model that passed ColmapModel::Validate()).
 StatusOr<std::vector<CoverageView>> CoverageViewsFromModel(const ColmapModel& model);
+
+// The photos a mission plans: one view per capture waypoint, flight by
+// flight in order, posed as Waypoint::CamFromWorld() with `camera` (the
+// simulator flies a waypoint's pose exactly, so these are its photos'
+// poses). A mission without captures gives an empty vector. Errors
+// (INVALID_ARGUMENT): an invalid camera.
+StatusOr<std::vector<CoverageView>> CoverageViewsFromMission(const Mission& mission,
+                                                             const Camera& camera);
 
 // Classifies the area samples of `mesh` against `views` (see the file
 // comment). `caster` must be built from `mesh`, or from a scene `mesh` is

@@ -361,6 +361,39 @@ TEST(CoverageTest, ViewsFromAColmapModel) {
   EXPECT_THAT(missing.status().message(), HasSubstr("image 4 (b.png): camera 9"));
 }
 
+TEST(CoverageTest, ViewsFromAMission) {
+  // Two flights: a capture, a transit, a capture; then one capture. Three
+  // views, in order, at the waypoints' poses (yaw 90 = east, pitch -30).
+  Mission mission;
+  auto capture = [](double x, double yaw) {
+    return Waypoint{.position_in_enu = Eigen::Vector3d(x, 0, 10),
+                    .yaw_deg = yaw,
+                    .gimbal_pitch_deg = -30,
+                    .capture = true};
+  };
+  mission.flights.push_back(
+      {.waypoints = {capture(1, 90),
+                     Waypoint{.position_in_enu = Eigen::Vector3d(2, 0, 10), .capture = false},
+                     capture(3, 180)}});
+  mission.flights.push_back({.waypoints = {capture(5, 270)}});
+  const std::vector<CoverageView> views = CoverageViewsFromMission(mission, TestCamera()).value();
+  ASSERT_EQ(views.size(), 3u);
+  const double xs[] = {1, 3, 5};
+  const double yaws[] = {90, 180, 270};
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_EQ(views[i].camera.params, TestCamera().params);
+    const Rigid3d expected =
+        CamFromWorldFromYawPitch(Eigen::Vector3d(xs[i], 0, 10), yaws[i], -30.0);
+    EXPECT_LT((CameraCenter(views[i].cam_from_world) - Eigen::Vector3d(xs[i], 0, 10)).norm(),
+              1e-12);
+    EXPECT_TRUE(views[i].cam_from_world.rotation.isApprox(expected.rotation, 1e-12));
+  }
+  EXPECT_TRUE(CoverageViewsFromMission(Mission{}, TestCamera()).value().empty());
+  Camera bad = TestCamera();
+  bad.width = 0;
+  EXPECT_EQ(CoverageViewsFromMission(mission, bad).status().code(), StatusCode::kInvalidArgument);
+}
+
 TEST(CoverageTest, LabelNames) {
   EXPECT_STREQ(CoverageLabelName(CoverageLabel::kUncoverable), "uncoverable");
   EXPECT_STREQ(CoverageLabelName(CoverageLabel::kUnseen), "unseen");

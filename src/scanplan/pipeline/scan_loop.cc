@@ -24,6 +24,7 @@
 #include "scanplan/pipeline/scan_report.h"
 #include "scanplan/recon/ray_free_space.h"
 #include "scanplan/recon/reconstruct.h"
+#include "scanplan/sim/flight_check.h"
 #include "scanplan/sim/fly.h"
 #include "scanplan/sim/renderer.h"
 #include "scanplan/util/log.h"
@@ -374,6 +375,21 @@ class ScanRun {
   // Records a step's time (0 when resumed) and calls the after_step hook.
   Status Step(int it, const char* name, bool resumed);
 
+  // What planning after iteration it - 1 knows of where the drone may go:
+  // its preview mesh, model, flight region and known free space. Heap
+  // allocated: known_free points into free_space, caster into preview.
+  struct PlanningSpace {
+    TriangleMesh preview;
+    std::unique_ptr<RayCaster> caster;
+    ColmapModel model;
+    FlightRegion region;
+    std::unique_ptr<RayFreeSpace> free_space;
+    KnownFreePredicate known_free;
+  };
+  StatusOr<std::unique_ptr<PlanningSpace>> BuildPlanningSpace(int it) const;
+  // The flight planner's options over `space` (also the views' flight zone).
+  ViewMissionOptions MissionOptions(const PlanningSpace& space) const;
+
   Status Survey();
   // False in *any_views when view planning found nothing to photograph.
   Status Views(int it, bool* any_views);
@@ -388,6 +404,10 @@ class ScanRun {
                                  int new_photos);
   // The QGroundControl-like capture with as many photos (baseline_qgc/).
   Status BaselineQgc();
+  // Its coverage with 1-4 times `budget` ring photos, from the planned poses
+  // (dir/sweep.json; ScanResult::baseline_qgc_sweep).
+  Status BaselineQgcSweep(const fs::path& dir, const ColmapModel& survey_poses, int budget,
+                          const std::function<StatusOr<Mission>(int photos)>& plan_rings);
 
   const ScanOptions& options_;
   const fs::path work_;
@@ -447,18 +467,64 @@ Status ScanRun::Survey() {
   return Step(0, "survey", done);
 }
 
-Status ScanRun::Views(int it, bool* any_views) {
+StatusOr<std::unique_ptr<ScanRun::PlanningSpace>> ScanRun::BuildPlanningSpace(int it) const {
   const fs::path previous = Dir(it - 1) / "recon";
+  auto space = std::make_unique<PlanningSpace>();
+  ASSIGN_OR_RETURN(space->preview,
+                   ReadMesh(previous / "preview_mesh.ply", MeshReadOptions{.skip_textures = true}));
+  ASSIGN_OR_RETURN(space->caster, RayCaster::Build(space->preview));
+  ASSIGN_OR_RETURN(space->model, ReadColmapModel(previous / "sparse"));
+  space->region =
+      FlightRegion{.roi = FlightRoi(options_.roi, hover_, 2.0 * options_.clearance_m + 5.0),
+                   // Planning knows only the preview, not the ground truth.
+                   .z_min_m = std::min(space->preview.BoundingBox().min().z(), options_.home.z()),
+                   .z_max_m = 120.0};
+  // Where the drone may go: space the photos saw through (recon/
+  // ray_free_space.h: a wall the preview mesh lacks still blocked every line
+  // of sight), the survey's altitude and above (the survey's own
+  // assumption), and the column over home the survey climbed (its checked
+  // clearance: 1 m).
+  Eigen::AlignedBox3d bounds;
+  for (const Eigen::Vector2d& v : space->region.roi.vertices) {
+    bounds.extend(Eigen::Vector3d(v.x(), v.y(), space->region.z_min_m));
+    bounds.extend(Eigen::Vector3d(v.x(), v.y(), survey_height_m_));
+  }
+  ASSIGN_OR_RETURN(RayFreeSpace free_space,
+                   RayFreeSpace::Build(space->model, bounds, options_.free_space));
+  space->free_space = std::make_unique<RayFreeSpace>(std::move(free_space));
+  const Eigen::Vector3d home = options_.home;
+  const double survey_height = survey_height_m_;
+  space->known_free = [free = space->free_space.get(), home,
+                       survey_height](const Eigen::Vector3d& p) {
+    if (p.z() >= survey_height) return true;
+    if (p.z() >= home.z() && (p - home).head<2>().norm() <= 1.0) return true;
+    return free->IsKnownFree(p);
+  };
+  return space;
+}
+
+ViewMissionOptions ScanRun::MissionOptions(const PlanningSpace& space) const {
+  ViewMissionOptions mission_options;
+  mission_options.method = thesis_ ? FlightPlanMethod::kThesis : FlightPlanMethod::kDefault;
+  mission_options.zone.clearance_m = options_.clearance_m;
+  mission_options.region = space.region;
+  mission_options.tour.seed = options_.seed;
+  // No time limit: the round limit ends the search, so the tour does not
+  // depend on the machine's speed.
+  mission_options.tour.time_limit_s = 0.0;
+  mission_options.max_flight_time_s = options_.max_flight_time_s;
+  return mission_options;
+}
+
+Status ScanRun::Views(int it, bool* any_views) {
   const fs::path path = Dir(it) / "views.json";
   const bool done = fs::exists(path);
   if (!done) {
-    ASSIGN_OR_RETURN(auto preview, ReadMeshOrPointCloud(previous / "preview_mesh.ply",
-                                                        MeshReadOptions{.skip_textures = true}));
-    ASSIGN_OR_RETURN(const ColmapModel model, ReadColmapModel(previous / "sparse"));
+    ASSIGN_OR_RETURN(const std::unique_ptr<PlanningSpace> space, BuildPlanningSpace(it));
     std::vector<ObservingCamera> observed;
-    for (const auto& [id, image] : model.images) {
-      observed.push_back(
-          {.camera = *model.FindCamera(image.camera_id), .cam_from_world = image.cam_from_world});
+    for (const auto& [id, image] : space->model.images) {
+      observed.push_back({.camera = *space->model.FindCamera(image.camera_id),
+                          .cam_from_world = image.cam_from_world});
     }
     const PlanViewsOptions view_options{
         .target_gsd_m_per_px = options_.target_gsd_m_per_px,
@@ -468,8 +534,23 @@ Status ScanRun::Views(int it, bool* any_views) {
         .selection = {
             .method = thesis_ ? ViewSelectionMethod::kThesis : ViewSelectionMethod::kCoverage,
             .seed = options_.seed + static_cast<uint64_t>(it)}};
+    // The default method offers the selection only candidates the flight
+    // planner will reach: the same flight zone as Plan's (same mesh,
+    // region, free space and options), so a target whose best view lies in
+    // unknown space gets its best reachable one instead of a view dropped
+    // later. The thesis plans views on the mesh alone.
+    std::optional<FlightZone> zone;
+    if (!thesis_) {
+      const ViewMissionOptions mission_options = MissionOptions(*space);
+      ASSIGN_OR_RETURN(zone, FlightZone::Build(*space->caster, mission_options.region, hover_,
+                                               mission_options.zone, space->known_free));
+    }
+    const CandidatePredicate flyable = zone ? CandidatePredicate([&zone](const Eigen::Vector3d& p) {
+      return zone->ReachableCellFor(p).has_value();
+    })
+                                            : CandidatePredicate();
     ASSIGN_OR_RETURN(PlanViewsResult views,
-                     PlanViews(preview, observed, options_.camera, view_options));
+                     PlanViews(space->preview, observed, options_.camera, view_options, flyable));
     RETURN_IF_ERROR(WriteViewPlan(views.plan, path));
   }
   RETURN_IF_ERROR(Step(it, "views", done));
@@ -479,51 +560,14 @@ Status ScanRun::Views(int it, bool* any_views) {
 }
 
 Status ScanRun::Plan(int it) {
-  const fs::path previous = Dir(it - 1) / "recon";
   const fs::path path = Dir(it) / "mission.json";
   const bool done = fs::exists(path);
   if (!done) {
     ASSIGN_OR_RETURN(const ViewPlan plan, ReadViewPlan(Dir(it) / "views.json"));
-    ASSIGN_OR_RETURN(const TriangleMesh preview, ReadMesh(previous / "preview_mesh.ply",
-                                                          MeshReadOptions{.skip_textures = true}));
-    ASSIGN_OR_RETURN(const std::unique_ptr<RayCaster> caster, RayCaster::Build(preview));
-    const FlightRegion region{
-        .roi = FlightRoi(options_.roi, hover_, 2.0 * options_.clearance_m + 5.0),
-        // Planning knows only the preview, not the ground truth.
-        .z_min_m = std::min(preview.BoundingBox().min().z(), options_.home.z()),
-        .z_max_m = 120.0};
-    // Where the drone may go: space the photos saw through (recon/
-    // ray_free_space.h: a wall the preview mesh lacks still blocked every
-    // line of sight), the survey's altitude and above (the survey's own
-    // assumption), and the column over home the survey climbed (its checked
-    // clearance: 1 m).
-    ASSIGN_OR_RETURN(const ColmapModel model, ReadColmapModel(previous / "sparse"));
-    Eigen::AlignedBox3d bounds;
-    for (const Eigen::Vector2d& v : region.roi.vertices) {
-      bounds.extend(Eigen::Vector3d(v.x(), v.y(), region.z_min_m));
-      bounds.extend(Eigen::Vector3d(v.x(), v.y(), survey_height_m_));
-    }
-    ASSIGN_OR_RETURN(const RayFreeSpace free_space,
-                     RayFreeSpace::Build(model, bounds, options_.free_space));
-    const Eigen::Vector3d home = options_.home;
-    const double survey_height = survey_height_m_;
-    const KnownFreePredicate known_free = [&free_space, home,
-                                           survey_height](const Eigen::Vector3d& p) {
-      if (p.z() >= survey_height) return true;
-      if (p.z() >= home.z() && (p - home).head<2>().norm() <= 1.0) return true;
-      return free_space.IsKnownFree(p);
-    };
-    ViewMissionOptions mission_options;
-    mission_options.method = thesis_ ? FlightPlanMethod::kThesis : FlightPlanMethod::kDefault;
-    mission_options.zone.clearance_m = options_.clearance_m;
-    mission_options.region = region;
-    mission_options.tour.seed = options_.seed;
-    // No time limit: the round limit ends the search, so the tour does not
-    // depend on the machine's speed.
-    mission_options.tour.time_limit_s = 0.0;
-    mission_options.max_flight_time_s = options_.max_flight_time_s;
-    ASSIGN_OR_RETURN(ViewMissionResult planned,
-                     PlanViewMission(*caster, plan, hover_, mission_options, known_free));
+    ASSIGN_OR_RETURN(const std::unique_ptr<PlanningSpace> space, BuildPlanningSpace(it));
+    ASSIGN_OR_RETURN(
+        ViewMissionResult planned,
+        PlanViewMission(*space->caster, plan, hover_, MissionOptions(*space), space->known_free));
     planned.mission.takeoff_in_enu = options_.home;
     RETURN_IF_ERROR(WriteMission(planned.mission, path));
   }
@@ -729,29 +773,33 @@ Status ScanRun::BaselineQgc() {
       }
     }
   }
-  const bool planned = fs::exists(mission_path);
-  if (!planned) {
-    // The footprint and heights from the survey's model, as a user would
-    // draw them on the map.
-    ASSIGN_OR_RETURN(const TriangleMesh preview, ReadMesh(Dir(0) / "recon" / "preview_mesh.ply",
-                                                          MeshReadOptions{.skip_textures = true}));
-    const double ground = options_.home.z();
-    ASSIGN_OR_RETURN(const Polygon2d footprint,
-                     StructureFootprint(preview, options_.roi, ground, 1.0));
-    double top = ground;
-    for (const Eigen::Vector3d& p : preview.positions) {
-      if (Contains(footprint, p.head<2>()) || Contains(options_.roi, p.head<2>())) {
-        top = std::max(top, p.z());
-      }
+  // The footprint and heights from the survey's model, as a user would draw
+  // them on the map; the rings for `photos` photos after the survey.
+  ASSIGN_OR_RETURN(const TriangleMesh preview, ReadMesh(Dir(0) / "recon" / "preview_mesh.ply",
+                                                        MeshReadOptions{.skip_textures = true}));
+  const double ground = options_.home.z();
+  ASSIGN_OR_RETURN(const Polygon2d footprint,
+                   StructureFootprint(preview, options_.roi, ground, 1.0));
+  double top = ground;
+  for (const Eigen::Vector3d& p : preview.positions) {
+    if (Contains(footprint, p.head<2>()) || Contains(options_.roi, p.head<2>())) {
+      top = std::max(top, p.z());
     }
-    const double bottom = hover_.z();
-    StructureScanOptions scan{.gsd_m_per_px = options_.target_gsd_m_per_px,
-                              .bottom_height_m = bottom,
-                              .top_height_m = std::clamp(top, bottom, survey_height_m_),
-                              .target_photos = budget,
-                              .transit_height_m = survey_height_m_};
+  }
+  const double bottom = hover_.z();
+  auto plan_rings = [&](int photos) -> StatusOr<Mission> {
+    const StructureScanOptions scan{.gsd_m_per_px = options_.target_gsd_m_per_px,
+                                    .bottom_height_m = bottom,
+                                    .top_height_m = std::clamp(top, bottom, survey_height_m_),
+                                    .target_photos = photos,
+                                    .transit_height_m = survey_height_m_};
     ASSIGN_OR_RETURN(Mission mission, PlanStructureScan(footprint, options_.camera, hover_, scan));
     mission.takeoff_in_enu = options_.home;
+    return mission;
+  };
+  const bool planned = fs::exists(mission_path);
+  if (!planned) {
+    ASSIGN_OR_RETURN(const Mission mission, plan_rings(budget));
     RETURN_IF_ERROR(WriteMission(mission, mission_path));
   }
   RETURN_IF_ERROR(Step(-1, "plan", planned));
@@ -779,10 +827,62 @@ Status ScanRun::BaselineQgc() {
   RETURN_IF_ERROR(AppendPoses(survey_poses, poses));
   RETURN_IF_ERROR(AppendPoses(ring_poses, poses));
   RETURN_IF_ERROR(Evaluate(-1, dir, poses));
+  RETURN_IF_ERROR(BaselineQgcSweep(dir, survey_poses, budget, plan_rings));
   RETURN_IF_ERROR(Recon(-1, dir, poses, dir / "photos", dir / "database.db"));
   ASSIGN_OR_RETURN(ScanIteration report,
                    Report(-1, dir, poses, static_cast<int>(ring_poses.images.size())));
   result_.baseline_qgc = std::move(report);
+  return OkStatus();
+}
+
+Status ScanRun::BaselineQgcSweep(const fs::path& dir, const ColmapModel& survey_poses, int budget,
+                                 const std::function<StatusOr<Mission>(int photos)>& plan_rings) {
+  const fs::path path = dir / "sweep.json";
+  if (!fs::exists(path)) {
+    const CoverageOptions coverage_options = ScanCoverageOptions(options_);
+    ASSIGN_OR_RETURN(const std::vector<CoverageView> survey_views,
+                     CoverageViewsFromModel(survey_poses));
+    ordered_json points = ordered_json::array();
+    for (const int factor : {1, 2, 3, 4}) {
+      ASSIGN_OR_RETURN(const Mission rings, plan_rings(factor * budget));
+      std::vector<CoverageView> views = survey_views;
+      ASSIGN_OR_RETURN(const std::vector<CoverageView> ring_views,
+                       CoverageViewsFromMission(rings, options_.camera));
+      views.insert(views.end(), ring_views.begin(), ring_views.end());
+      ASSIGN_OR_RETURN(
+          const CoverageResult coverage,
+          ComputeCoverage(truth_in_roi_, renderer_.ray_caster(), views, coverage_options));
+      ASSIGN_OR_RETURN(const FlightCheckResult check,
+                       CheckFlight(rings, renderer_.ray_caster(),
+                                   FlightCheckOptions{.drone_radius_m = 0.5, .margin_m = 0.5}));
+      points.push_back({{"ring_budget", factor * budget},
+                        {"photos", views.size()},
+                        {"covered_of_coverable", coverage.covered_of_coverable},
+                        {"min_clearance_m", check.min_clearance_m}});
+    }
+    ordered_json json = {{"what",
+                          "the QGroundControl-like capture planned for 1-4 times the rings' "
+                          "photos, coverage of its planned poses (not flown, not reconstructed)"},
+                         {"points", points}};
+    RETURN_IF_ERROR(WriteFileAtomically(path, json.dump(2) + "\n"));
+  }
+  ASSIGN_OR_RETURN(const ordered_json json, ReadJson(path, "baseline sweep"));
+  if (!json.is_object() || !json.contains("points") || !json.at("points").is_array()) {
+    return DataLossError(
+        fmt::format("{}: must be an object with a \"points\" array; delete it to measure the "
+                    "sweep again",
+                    path.string()));
+  }
+  result_.baseline_qgc_sweep.clear();
+  const ordered_json& points = json.at("points");
+  for (size_t i = 0; i < points.size(); ++i) {
+    FieldReader reader(points[i], fmt::format("points[{}]", i), path.string());
+    ScanResult::BaselinePoint point{.photos = reader.Int("photos", -1),
+                                    .covered_of_coverable = reader.Number("covered_of_coverable"),
+                                    .min_clearance_m = reader.Number("min_clearance_m")};
+    RETURN_IF_ERROR(reader.status());
+    result_.baseline_qgc_sweep.push_back(point);
+  }
   return OkStatus();
 }
 

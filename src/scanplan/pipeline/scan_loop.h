@@ -20,7 +20,8 @@
 //   report.json               every iteration, and the table of times
 //   baseline_qgc/             with baseline_qgc: the survey's photos plus a
 //                             QGroundControl-like Structure Scan with as many
-//                             photos as the loop took; same layout and figures
+//                             photos as the loop took; same layout and figures;
+//                             sweep.json: its coverage with 1-4 times the rings
 //   thesis/                   with compare_thesis: the loop again with the
 //                             thesis's choices, from a copy of iter_00
 //   report.md, figures/       the report: tables and rendered figures
@@ -149,6 +150,16 @@ struct ScanResult {
   // The QGroundControl-like capture (iteration -1), when flown.
   std::optional<ScanIteration> baseline_qgc;
   std::string baseline_error;  // why the baseline failed, when it did
+  // The same capture planned for more photos (1, 2, 3 and 4 times the
+  // rings' budget), measured on its planned poses only: no rendering, no
+  // reconstruction (baseline_qgc/sweep.json). How many photos a
+  // QGroundControl user needs for the loop's coverage.
+  struct BaselinePoint {
+    int photos = 0;  // survey + rings
+    double covered_of_coverable = 0.0;
+    double min_clearance_m = 0.0;  // rings' least distance from the ground truth
+  };
+  std::vector<BaselinePoint> baseline_qgc_sweep;
   // The thesis method's loop from the same survey, when compared.
   struct Comparison {
     int iterations = 0;

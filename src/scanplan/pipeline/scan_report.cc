@@ -261,6 +261,31 @@ Status WriteScanReport(const ScanOptions& options, const ScanResult& result, con
           r.last->points, 100.0 * r.last->accuracy_median_m, Percent(r.last->completeness_10cm));
     }
     md += "\n";
+    if (!result.baseline_qgc_sweep.empty()) {
+      md +=
+          "The QGroundControl-like capture planned for more photos (1 to 4 times the rings), "
+          "measured on its planned poses only: the simulator flies a waypoint's pose exactly, "
+          "so these are its photos' poses, but they were not rendered or reconstructed.\n\n"
+          "| photos | covered % | min clearance (m) |\n|---:|---:|---:|\n";
+      const ScanResult::BaselinePoint* enough = nullptr;
+      for (const ScanResult::BaselinePoint& p : result.baseline_qgc_sweep) {
+        md += fmt::format("| {} | {} | {:.2f} |\n", p.photos, Percent(p.covered_of_coverable),
+                          p.min_clearance_m);
+        if (enough == nullptr && p.covered_of_coverable >= final_it.covered_of_coverable) {
+          enough = &p;
+        }
+      }
+      md +=
+          enough == nullptr
+              ? fmt::format(
+                    "\nWith {} photos (the most tried) it still covers less than the loop's "
+                    "{} % with {}.\n\n",
+                    result.baseline_qgc_sweep.back().photos, Percent(final_it.covered_of_coverable),
+                    final_it.total_photos)
+              : fmt::format("\nIt needs {} photos to reach the loop's {} % (the loop took {}).\n\n",
+                            enough->photos, Percent(final_it.covered_of_coverable),
+                            final_it.total_photos);
+    }
     if (result.baseline_qgc && result.baseline_qgc->min_clearance_m < 1.0) {
       md += fmt::format(
           "**The Structure Scan's rings came within {:.2f} m of the ground truth** (less than "

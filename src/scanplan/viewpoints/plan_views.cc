@@ -79,7 +79,8 @@ Status PlanViewsOptions::Check() const {
 
 StatusOr<PlanViewsResult> PlanViews(const std::variant<TriangleMesh, PointCloud>& surface,
                                     const std::vector<ObservingCamera>& observed,
-                                    const Camera& camera, const PlanViewsOptions& options) {
+                                    const Camera& camera, const PlanViewsOptions& options,
+                                    const CandidatePredicate& flyable) {
   RETURN_IF_ERROR(options.Check());
   RETURN_IF_ERROR(camera.Validate().WithContext("PlanViews: camera"));
   const PlanViewsOptions o = Resolved(options, camera);
@@ -162,8 +163,27 @@ StatusOr<PlanViewsResult> PlanViews(const std::variant<TriangleMesh, PointCloud>
     view_targets.push_back(std::move(target));
   }
   CameraConeStats cone_stats;
-  ASSIGN_OR_RETURN(const std::vector<CandidateView> candidates,
+  ASSIGN_OR_RETURN(std::vector<CandidateView> candidates,
                    CameraCones(view_targets, camera, *caster, o.roi, o.cones, &cone_stats));
+  if (flyable) {
+    std::vector<char> keep(candidates.size());
+    const int64_t n = static_cast<int64_t>(candidates.size());
+#pragma omp parallel for schedule(dynamic, 256)
+    for (int64_t i = 0; i < n; ++i) keep[i] = flyable(candidates[i].position) ? 1 : 0;
+    std::vector<CandidateView> kept;
+    kept.reserve(candidates.size());
+    for (size_t i = 0; i < candidates.size(); ++i) {
+      if (keep[i] != 0) {
+        kept.push_back(std::move(candidates[i]));
+      } else {
+        if (!cone_stats.candidates_per_target.empty()) {
+          --cone_stats.candidates_per_target[candidates[i].target];
+        }
+        ++result.rejected_not_flyable;
+      }
+    }
+    candidates = std::move(kept);
+  }
   result.num_candidates = static_cast<int>(candidates.size());
   mark("camera_cones");
 
@@ -220,7 +240,8 @@ StatusOr<PlanViewsResult> PlanViews(const std::variant<TriangleMesh, PointCloud>
        {{"line_of_sight", cone_stats.rejected_line_of_sight},
         {"clearance", cone_stats.rejected_clearance},
         {"roi", cone_stats.rejected_roi},
-        {"pitch", cone_stats.rejected_pitch}}},
+        {"pitch", cone_stats.rejected_pitch},
+        {"not_flyable", result.rejected_not_flyable}}},
       {"covered_area_m2", selection.covered_area_m2},
       {"target_area_m2", selection.total_area_m2},
   };

@@ -15,6 +15,7 @@
 // metres.
 
 #include <Eigen/Core>
+#include <functional>
 #include <optional>
 #include <string>
 #include <utility>
@@ -60,6 +61,11 @@ struct PlanViewsOptions {
   Status Check() const;
 };
 
+// "May the drone be here?" for a candidate camera centre (ENU metres), e.g.
+// whether the flight zone reaches it (FlightZone::ReachableCellFor). Called
+// from several OpenMP threads at once: thread-safe and deterministic.
+using CandidatePredicate = std::function<bool(const Eigen::Vector3d& position_in_enu)>;
+
 struct PlanViewsResult {
   // The chosen views and the planning report (surface classes, outside the
   // ROI, clusters with look-at, normal, area, candidates and views,
@@ -74,7 +80,8 @@ struct PlanViewsResult {
   double outside_roi_area_m2 = 0.0;
   int num_clusters = 0;
   int num_noise = 0;
-  int num_candidates = 0;
+  int num_candidates = 0;        // kept by the cones and by `flyable`
+  int rejected_not_flyable = 0;  // feasible cones candidates `flyable` refused
   ViewSelectionResult selection;
   // Seconds per stage: deficiency, clustering, camera_cones, selection.
   std::vector<std::pair<std::string, double>> seconds;
@@ -82,11 +89,15 @@ struct PlanViewsResult {
 
 // Plans views for `surface` with `camera`; `observed` are the photos taken
 // so far (for the textureless test; may be empty). The views keep
-// options.cones.clearance_m from the surface. Errors (INVALID_ARGUMENT): options.Check(); an
+// options.cones.clearance_m from the surface. With `flyable`, only the
+// candidates it accepts are offered to the selection, so a target whose
+// best view the drone cannot reach gets the best one it can (rather than a
+// view the flight planner drops later). Errors (INVALID_ARGUMENT): options.Check(); an
 // invalid camera; a point cloud without target_all ("the triangle-size test needs a mesh"); the
 // stages' own errors.
 StatusOr<PlanViewsResult> PlanViews(const std::variant<TriangleMesh, PointCloud>& surface,
                                     const std::vector<ObservingCamera>& observed,
-                                    const Camera& camera, const PlanViewsOptions& options);
+                                    const Camera& camera, const PlanViewsOptions& options,
+                                    const CandidatePredicate& flyable = {});
 
 }  // namespace scanplan

@@ -44,6 +44,34 @@ TEST(PlanViewsTest, TheBoxInFullCoverageGetsViewsOfItsSidesAndTop) {
             static_cast<size_t>(result.num_targets) + result.plan.views.size());
 }
 
+TEST(PlanViewsTest, OnlyFlyableCandidatesAreChosen) {
+  // The drone may not go east of x = 5 (the box spans 0..10). The east
+  // face (x = 10) can be seen only from x > 10, so it gets no view; the
+  // west face (x = 0) is still photographed, and every view is flyable.
+  const PlanViewsOptions options{.target_gsd_m_per_px = 0.01, .target_all = true};
+  const PlanViewsResult all = PlanViews(Box(), {}, TestCamera(), options).value();
+  const CandidatePredicate west = [](const Eigen::Vector3d& p) { return p.x() <= 5.0; };
+  const PlanViewsResult flyable = PlanViews(Box(), {}, TestCamera(), options, west).value();
+  EXPECT_EQ(all.rejected_not_flyable, 0);
+  EXPECT_GT(flyable.rejected_not_flyable, 0);
+  EXPECT_EQ(flyable.num_candidates + flyable.rejected_not_flyable, all.num_candidates);
+  EXPECT_EQ(flyable.plan.report["rejected"]["not_flyable"], flyable.rejected_not_flyable);
+  bool all_sees_east = false;
+  bool sees_west = false;
+  for (const PlannedView& view : all.plan.views) {
+    all_sees_east = all_sees_east || view.look_at.x() > 10.0 - 1e-6;
+  }
+  ASSERT_FALSE(flyable.plan.views.empty());
+  for (const PlannedView& view : flyable.plan.views) {
+    EXPECT_LE(view.position.x(), 5.0);
+    EXPECT_LT(view.look_at.x(), 10.0 - 1e-6) << "the east face is seen from x > 10 only";
+    sees_west = sees_west || view.look_at.x() < 1e-6;
+  }
+  EXPECT_TRUE(all_sees_east);
+  EXPECT_TRUE(sees_west);
+  EXPECT_LT(flyable.selection.covered_area_m2, all.selection.covered_area_m2);
+}
+
 TEST(PlanViewsTest, PointCloudNeedsFullCoverage) {
   PointCloud cloud;
   cloud.positions = {Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(1, 0, 0), Eigen::Vector3d(0, 1, 0)};
