@@ -9,7 +9,8 @@
 //   scan.json                 the options and scene it was started with
 //   photos/                   every photo so far (what COLMAP reads)
 //   database.db               COLMAP's, reused so only new photos are matched
-//   iter_NN/views.json        (NN >= 1) views planned on iteration NN-1's model
+//   iter_NN/views.json        (NN >= 1) views planned on iteration NN-1's model, only
+//                             where its flight zone reaches (default method)
 //   iter_NN/mission.json      the survey (00) or the flight through the views
 //   iter_NN/flight/           flight_report.json, images/, sparse/ (true poses)
 //   iter_NN/poses/            true poses of every photo so far (COLMAP TXT)
