@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace scanplan {
 namespace {
@@ -113,6 +114,20 @@ bool Contains(const Polygon2d& polygon, const Eigen::Vector2d& point) {
     }
   }
   return inside;
+}
+
+double DistanceToPolygon(const Polygon2d& polygon, const Eigen::Vector2d& point) {
+  if (Contains(polygon, point)) return 0.0;
+  double best = std::numeric_limits<double>::infinity();
+  const size_t n = polygon.size();
+  for (size_t i = 0; i < n; ++i) {
+    const Eigen::Vector2d& a = polygon.vertices[i];
+    const Eigen::Vector2d ab = polygon.vertices[(i + 1) % n] - a;
+    const double t =
+        ab.squaredNorm() > 0.0 ? std::clamp((point - a).dot(ab) / ab.squaredNorm(), 0.0, 1.0) : 0.0;
+    best = std::min(best, (a + t * ab - point).norm());
+  }
+  return best;
 }
 
 std::optional<std::pair<int, int>> FindSelfIntersection(const Polygon2d& polygon) {

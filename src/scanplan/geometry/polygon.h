@@ -57,6 +57,10 @@ Eigen::AlignedBox2d BoundingBox(const Polygon2d& polygon);
 // false for fewer than 3 vertices.
 bool Contains(const Polygon2d& polygon, const Eigen::Vector2d& point);
 
+// Distance from `point` to the polygon's area: 0 inside (Contains), else to
+// the nearest edge. +inf for no vertices.
+double DistanceToPolygon(const Polygon2d& polygon, const Eigen::Vector2d& point);
+
 // The first pair of non-adjacent edges (i < j; edge i joins vertex i and
 // vertex i + 1 mod n) that intersect or touch, and for adjacent edges one
 // folding back onto the other (overlapping collinearly); nullopt when the

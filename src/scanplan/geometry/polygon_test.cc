@@ -48,6 +48,17 @@ TEST(PolygonTest, AreaOrientationAndCentroid) {
   EXPECT_DOUBLE_EQ(SignedArea(Polygon2d::Rectangle(1e6, 1e6, 1e6 + 2, 1e6 + 3)), 6.0);
 }
 
+TEST(PolygonTest, DistanceToPolygon) {
+  // The 10 x 4 rectangle: 0 inside; 3 m beyond the right edge; 5 m from the
+  // corner (10, 4) along a 3-4-5 diagonal.
+  const Polygon2d rect = Polygon2d::Rectangle(0, 0, 10, 4);
+  EXPECT_EQ(DistanceToPolygon(rect, Eigen::Vector2d(5, 2)), 0.0);
+  EXPECT_NEAR(DistanceToPolygon(rect, Eigen::Vector2d(13, 2)), 3.0, 1e-12);
+  EXPECT_NEAR(DistanceToPolygon(rect, Eigen::Vector2d(13, 8)), 5.0, 1e-12);
+  EXPECT_NEAR(DistanceToPolygon(rect, Eigen::Vector2d(5, -1.5)), 1.5, 1e-12);
+  EXPECT_TRUE(std::isinf(DistanceToPolygon(Polygon2d{}, Eigen::Vector2d(0, 0))));
+}
+
 TEST(PolygonTest, BoundingBoxAndContains) {
   const Eigen::AlignedBox2d box = BoundingBox(LShape());
   EXPECT_EQ(box.min(), Eigen::Vector2d(0, 0));

@@ -49,20 +49,6 @@ std::vector<Waypoint> Captures(const Mission& mission) {
   return captures;
 }
 
-double DistanceToPolygon(const Polygon2d& polygon, const Eigen::Vector2d& p) {
-  if (Contains(polygon, p)) return 0.0;
-  double best = std::numeric_limits<double>::infinity();
-  for (size_t i = 0; i < polygon.size(); ++i) {
-    const Eigen::Vector2d& a = polygon.vertices[i];
-    const Eigen::Vector2d& b = polygon.vertices[(i + 1) % polygon.size()];
-    const Eigen::Vector2d ab = b - a;
-    const double t =
-        ab.squaredNorm() > 0.0 ? std::clamp((p - a).dot(ab) / ab.squaredNorm(), 0.0, 1.0) : 0.0;
-    best = std::min(best, (a + t * ab - p).norm());
-  }
-  return best;
-}
-
 // Closest and farthest the flown ring segments (consecutive "structure"
 // waypoints at one height) come to `hull`, sampled every ~1 cm.
 std::pair<double, double> RingDistanceRange(const Mission& mission, const Polygon2d& hull) {

@@ -83,18 +83,6 @@ bool InQuad(const std::array<Eigen::Vector2d, 4>& quad, const Eigen::Vector2d& p
   return positive == 0 || negative == 0;
 }
 
-double DistanceToPolygon(const Polygon2d& polygon, const Eigen::Vector2d& p) {
-  if (Contains(polygon, p)) return 0.0;
-  double best = std::numeric_limits<double>::infinity();
-  for (size_t i = 0; i < polygon.size(); ++i) {
-    const Eigen::Vector2d& a = polygon.vertices[i];
-    const Eigen::Vector2d& b = polygon.vertices[(i + 1) % polygon.size()];
-    const double t = std::clamp((p - a).dot(b - a) / (b - a).squaredNorm(), 0.0, 1.0);
-    best = std::min(best, (a + t * (b - a) - p).norm());
-  }
-  return best;
-}
-
 // Points of the ROI: a grid inside it plus points along every edge.
 std::vector<Eigen::Vector2d> RoiSamples(const Polygon2d& roi, double step) {
   std::vector<Eigen::Vector2d> samples;
