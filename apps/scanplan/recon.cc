@@ -31,6 +31,7 @@ struct ReconArgs {
   std::string origin;
   int max_image_size = ReconOptions{}.max_image_size;
   int max_num_features = ReconOptions{}.max_num_features;
+  bool colmap_matcher = false;
   double alignment_threshold_m = -1;  // < 0: by pose source
   double time_limit_s = ColmapRunnerOptions{}.time_limit_s;
   bool no_model_aligner = false;
@@ -75,6 +76,7 @@ Status Run(const ReconArgs& args) {
       .refine_distortion = args.gps_exif && args.camera.empty(),
       .compare_model_aligner = !args.no_model_aligner,
   };
+  options.guided_matching = !args.colmap_matcher;
   options.matching = args.matching == "pairs"        ? MatchingMode::kPairs
                      : args.matching == "exhaustive" ? MatchingMode::kExhaustive
                                                      : MatchingMode::kAuto;
@@ -146,6 +148,9 @@ Command RegisterRecon(CLI::App& app) {
       ->capture_default_str();
   sub->add_option("--max-features", args->max_num_features, "SIFT features per photo")
       ->capture_default_str();
+  sub->add_flag("--colmap-matcher", args->colmap_matcher,
+                "Known poses: match with COLMAP's brute-force matcher, not the pose-guided one "
+                "(features near the epipolar line the poses predict)");
   sub->add_option("--alignment-threshold", args->alignment_threshold_m,
                   "RANSAC inlier distance of the georeferencing, metres (default 0.5, 5 with "
                   "--gps-exif)");

@@ -37,6 +37,7 @@ struct ScanArgs {
   double target_coverage = ScanOptions{}.target_coverage;
   double min_coverage_gain = ScanOptions{}.min_coverage_gain;
   int max_features = ReconOptions{}.max_num_features;
+  bool colmap_matcher = false;
   bool no_baseline = false;
   int free_space_closing = RayFreeSpaceOptions{}.closing_cells;
   int free_space_erosion = RayFreeSpaceOptions{}.erosion_cells;
@@ -101,6 +102,7 @@ Status Run(const ScanArgs& args) {
   options.target_coverage = args.target_coverage;
   options.min_coverage_gain = args.min_coverage_gain;
   options.recon.max_num_features = args.max_features;
+  options.recon.guided_matching = !args.colmap_matcher;
   options.baseline_qgc = !args.no_baseline;
   options.free_space.closing_cells = args.free_space_closing;
   options.free_space.erosion_cells = args.free_space_erosion;
@@ -189,6 +191,9 @@ Command RegisterScan(CLI::App& app) {
       ->capture_default_str();
   sub->add_option("--max-features", args->max_features, "SIFT features per photo (COLMAP)")
       ->capture_default_str();
+  sub->add_flag("--colmap-matcher", args->colmap_matcher,
+                "Match with COLMAP's brute-force matcher, not the pose-guided one (features near "
+                "the epipolar line the known poses predict)");
   sub->add_option("--free-space-closing", args->free_space_closing,
                   "Known free space: closing of the lines of sight, cells of 0.5 m")
       ->capture_default_str();

@@ -71,7 +71,15 @@ ordered_json Fingerprint(const ScanOptions& options) {
         {"max_num_features", options.recon.max_num_features},
         {"mode", static_cast<int>(options.recon.mode)},
         {"matching", static_cast<int>(options.recon.matching)},
-        {"min_registered_fraction", options.recon.min_registered_fraction}}},
+        {"min_registered_fraction", options.recon.min_registered_fraction},
+        {"matcher", options.recon.guided_matching
+                        ? ordered_json{{"guided",
+                                        {{"max_epipolar_px", options.recon.guided.max_epipolar_px},
+                                         {"max_depth_m", options.recon.guided.max_depth_m},
+                                         {"max_ratio", options.recon.guided.max_ratio},
+                                         {"max_distance", options.recon.guided.max_distance},
+                                         {"cross_check", options.recon.guided.cross_check}}}}
+                        : ordered_json("colmap")}}},
       {"seed", options.seed},
   };
 }

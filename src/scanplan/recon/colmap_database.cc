@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cstring>
+#include <map>
 #include <memory>
 
 namespace scanplan {
@@ -141,6 +142,79 @@ StatusOr<ColmapDatabaseContents> ReadColmapDatabase(const fs::path& path) {
         return OkStatus();
       }));
   return contents;
+}
+
+StatusOr<std::vector<ColmapFeatures>> ReadColmapFeatures(const fs::path& path,
+                                                         const std::vector<uint32_t>& image_ids) {
+  sqlite3* raw = nullptr;
+  if (sqlite3_open_v2(path.c_str(), &raw, SQLITE_OPEN_READONLY, nullptr) != SQLITE_OK) {
+    Database closer(raw);
+    return DataLossError(fmt::format("{}: cannot open as an SQLite database: {}", path.string(),
+                                     raw != nullptr ? sqlite3_errmsg(raw) : "out of memory"));
+  }
+  Database db(raw);
+  sqlite3_busy_timeout(db.get(), 5000);
+  std::map<uint32_t, size_t> slot;
+  for (size_t i = 0; i < image_ids.size(); ++i) slot.emplace(image_ids[i], i);
+  std::vector<ColmapFeatures> features(image_ids.size());
+  std::vector<char> has_keypoints(image_ids.size(), 0), has_descriptors(image_ids.size(), 0);
+  RETURN_IF_ERROR(ForEachRow(
+      db.get(), path, "SELECT image_id, rows, cols, data FROM keypoints",
+      [&](sqlite3_stmt* row) -> Status {
+        const auto id = static_cast<uint32_t>(sqlite3_column_int64(row, 0));
+        const auto it = slot.find(id);
+        if (it == slot.end()) return OkStatus();
+        const int rows = sqlite3_column_int(row, 1);
+        const int cols = sqlite3_column_int(row, 2);
+        const int bytes = sqlite3_column_bytes(row, 3);
+        const auto* blob = static_cast<const unsigned char*>(sqlite3_column_blob(row, 3));
+        if (rows < 0 || cols < 2 || cols > 6 ||
+            bytes != rows * cols * static_cast<int>(sizeof(float)) ||
+            (rows > 0 && blob == nullptr)) {
+          return DataLossError(fmt::format("{}: image {}: keypoints of {} x {} floats in {} bytes",
+                                           path.string(), id, rows, cols, bytes));
+        }
+        ColmapFeatures& f = features[it->second];
+        f.keypoints.resize(rows);
+        for (int r = 0; r < rows; ++r) {
+          float xy[2];
+          std::memcpy(xy, blob + static_cast<size_t>(r) * cols * sizeof(float), sizeof(xy));
+          f.keypoints[r] = Eigen::Vector2f(xy[0], xy[1]);
+        }
+        has_keypoints[it->second] = 1;
+        return OkStatus();
+      }));
+  RETURN_IF_ERROR(ForEachRow(
+      db.get(), path, "SELECT image_id, rows, cols, data FROM descriptors",
+      [&](sqlite3_stmt* row) -> Status {
+        const auto id = static_cast<uint32_t>(sqlite3_column_int64(row, 0));
+        const auto it = slot.find(id);
+        if (it == slot.end()) return OkStatus();
+        const int rows = sqlite3_column_int(row, 1);
+        const int cols = sqlite3_column_int(row, 2);
+        const int bytes = sqlite3_column_bytes(row, 3);
+        const auto* blob = static_cast<const unsigned char*>(sqlite3_column_blob(row, 3));
+        if (rows < 0 || cols != 128 || bytes != rows * 128 || (rows > 0 && blob == nullptr)) {
+          return DataLossError(fmt::format("{}: image {}: descriptors of {} x {} bytes in {}",
+                                           path.string(), id, rows, cols, bytes));
+        }
+        ColmapFeatures& f = features[it->second];
+        f.descriptors.assign(blob, blob + bytes);
+        has_descriptors[it->second] = 1;
+        return OkStatus();
+      }));
+  for (size_t i = 0; i < image_ids.size(); ++i) {
+    if (has_keypoints[i] == 0 || has_descriptors[i] == 0) {
+      return DataLossError(fmt::format("{}: image {} has no {} row", path.string(), image_ids[i],
+                                       has_keypoints[i] == 0 ? "keypoints" : "descriptors"));
+    }
+    if (features[i].descriptors.size() != 128 * features[i].keypoints.size()) {
+      return DataLossError(fmt::format("{}: image {} has {} keypoints but {} descriptors",
+                                       path.string(), image_ids[i], features[i].keypoints.size(),
+                                       features[i].descriptors.size() / 128));
+    }
+  }
+  return features;
 }
 
 }  // namespace scanplan

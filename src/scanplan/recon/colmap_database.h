@@ -5,6 +5,7 @@
 // database; scanplan only reads it, to give known poses the database's image
 // ids (they are not in file-name order) and to match only new pairs when a
 // flight's photos are added.
+#include <Eigen/Core>
 #include <cstdint>
 #include <filesystem>
 #include <set>
@@ -46,6 +47,23 @@ struct ColmapDatabaseContents {
 
   const ColmapDatabaseImage* FindImage(const std::string& name) const;
 };
+
+// One image's SIFT features as COLMAP stored them: keypoint positions in
+// full-size pixels (COLMAP's convention: the top-left pixel's centre is
+// (0.5, 0.5)) and 128-byte descriptors, row-major, num x 128.
+struct ColmapFeatures {
+  std::vector<Eigen::Vector2f> keypoints;
+  std::vector<uint8_t> descriptors;
+  size_t size() const { return keypoints.size(); }
+  const uint8_t* Descriptor(size_t i) const { return descriptors.data() + 128 * i; }
+};
+
+// The features of `image_ids`, in that order, read in one go. Errors:
+// DATA_LOSS naming the file and image when the database cannot be read, an
+// image has no keypoints or descriptors row, or their shapes disagree (not
+// 2-6 keypoint columns, not 128 descriptor bytes, different row counts).
+StatusOr<std::vector<ColmapFeatures>> ReadColmapFeatures(const std::filesystem::path& path,
+                                                         const std::vector<uint32_t>& image_ids);
 
 // Reads the database at `path`. A missing file is an empty database (COLMAP
 // creates it). Errors: DATA_LOSS naming the file when it is not a COLMAP

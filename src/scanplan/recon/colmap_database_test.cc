@@ -22,6 +22,8 @@ CREATE TABLE images (image_id INTEGER PRIMARY KEY AUTOINCREMENT NOT NULL, name T
   camera_id INTEGER NOT NULL);
 CREATE TABLE keypoints (image_id INTEGER PRIMARY KEY NOT NULL, rows INTEGER NOT NULL,
   cols INTEGER NOT NULL, data BLOB);
+CREATE TABLE descriptors (image_id INTEGER PRIMARY KEY NOT NULL, rows INTEGER NOT NULL,
+  cols INTEGER NOT NULL, data BLOB);
 CREATE TABLE matches (pair_id INTEGER PRIMARY KEY NOT NULL, rows INTEGER NOT NULL,
   cols INTEGER NOT NULL, data BLOB);
 CREATE TABLE two_view_geometries (pair_id INTEGER PRIMARY KEY NOT NULL, rows INTEGER NOT NULL,
@@ -64,6 +66,23 @@ class ColmapDatabaseTest : public ::testing::Test {
     sqlite3_bind_int(statement, 3, height);
     sqlite3_bind_blob(statement, 4, params.data(), static_cast<int>(params.size() * 8),
                       SQLITE_TRANSIENT);
+    EXPECT_EQ(sqlite3_step(statement), SQLITE_DONE);
+    sqlite3_finalize(statement);
+    sqlite3_close(db);
+  }
+
+  // INSERT INTO `table` VALUES (id, rows, cols, blob).
+  void InsertBlob(const fs::path& path, const char* table, int id, int rows, int cols,
+                  const void* data, int bytes) {
+    sqlite3* db = nullptr;
+    ASSERT_EQ(sqlite3_open(path.c_str(), &db), SQLITE_OK);
+    sqlite3_stmt* statement = nullptr;
+    const std::string sql = std::string("INSERT INTO ") + table + " VALUES (?, ?, ?, ?)";
+    ASSERT_EQ(sqlite3_prepare_v2(db, sql.c_str(), -1, &statement, nullptr), SQLITE_OK);
+    sqlite3_bind_int(statement, 1, id);
+    sqlite3_bind_int(statement, 2, rows);
+    sqlite3_bind_int(statement, 3, cols);
+    sqlite3_bind_blob(statement, 4, data, bytes, SQLITE_TRANSIENT);
     EXPECT_EQ(sqlite3_step(statement), SQLITE_DONE);
     sqlite3_finalize(statement);
     sqlite3_close(db);
@@ -149,6 +168,46 @@ TEST_F(ColmapDatabaseTest, CameraWithWrongParameterCountIsDataLoss) {
   ASSERT_FALSE(contents.ok());
   EXPECT_EQ(contents.status().code(), StatusCode::kDataLoss);
   EXPECT_THAT(contents.status().message(), HasSubstr("camera 1 has 24 bytes of parameters"));
+}
+
+TEST_F(ColmapDatabaseTest, ReadsFeaturesInTheOrderAsked) {
+  const fs::path path = dir_ / "database.db";
+  Exec(path, kSchema);
+  // Image 5: 2 keypoints of 6 floats (x, y, affine shape); image 9: 1 of 4.
+  const std::vector<float> keypoints5 = {10.5f, 20.5f, 1, 0, 0, 1, 30.25f, 40.75f, 1, 0, 0, 1};
+  const std::vector<float> keypoints9 = {7.5f, 8.5f, 2.0f, 0.1f};
+  std::vector<uint8_t> descriptors5(2 * 128), descriptors9(128);
+  for (int k = 0; k < 256; ++k) descriptors5[k] = static_cast<uint8_t>(k);
+  for (int k = 0; k < 128; ++k) descriptors9[k] = static_cast<uint8_t>(255 - k);
+  InsertBlob(path, "keypoints", 5, 2, 6, keypoints5.data(), 48);
+  InsertBlob(path, "keypoints", 9, 1, 4, keypoints9.data(), 16);
+  InsertBlob(path, "descriptors", 5, 2, 128, descriptors5.data(), 256);
+  InsertBlob(path, "descriptors", 9, 1, 128, descriptors9.data(), 128);
+  const auto features = ReadColmapFeatures(path, {9, 5});
+  ASSERT_TRUE(features.ok()) << features.status().message();
+  ASSERT_EQ(features->size(), 2u);
+  ASSERT_EQ((*features)[0].size(), 1u);
+  EXPECT_EQ((*features)[0].keypoints[0], Eigen::Vector2f(7.5f, 8.5f));
+  EXPECT_EQ((*features)[0].Descriptor(0)[0], 255);
+  ASSERT_EQ((*features)[1].size(), 2u);
+  EXPECT_EQ((*features)[1].keypoints[1], Eigen::Vector2f(30.25f, 40.75f));
+  EXPECT_EQ((*features)[1].Descriptor(1)[0], 128);
+  EXPECT_EQ((*features)[1].Descriptor(1)[127], 255);
+
+  const auto missing = ReadColmapFeatures(path, {5, 11});
+  EXPECT_EQ(missing.status().code(), StatusCode::kDataLoss);
+  EXPECT_THAT(missing.status().message(), HasSubstr("image 11 has no keypoints row"));
+  // Three keypoints but two descriptors.
+  const std::vector<float> keypoints12(3 * 2, 1.0f);
+  InsertBlob(path, "keypoints", 12, 3, 2, keypoints12.data(), 24);
+  InsertBlob(path, "descriptors", 12, 2, 128, descriptors5.data(), 256);
+  const auto mismatch = ReadColmapFeatures(path, {12});
+  EXPECT_THAT(mismatch.status().message(), HasSubstr("image 12 has 3 keypoints but 2 descriptors"));
+  // A blob shorter than its shape.
+  InsertBlob(path, "keypoints", 13, 3, 2, keypoints12.data(), 20);
+  InsertBlob(path, "descriptors", 13, 3, 128, descriptors5.data(), 256);
+  EXPECT_THAT(ReadColmapFeatures(path, {13}).status().message(),
+              HasSubstr("image 13: keypoints of 3 x 2 floats in 20 bytes"));
 }
 
 TEST_F(ColmapDatabaseTest, ReadsADatabaseColmapCreated) {

@@ -241,31 +241,37 @@ StatusOr<std::vector<std::pair<int, int>>> SelectImagePairs(std::span<const Pair
   return pairs;
 }
 
+Status CheckImagePairNames(const std::string& name1, const std::string& name2,
+                           const std::filesystem::path& path, size_t pair) {
+  for (const std::string* name : {&name1, &name2}) {
+    const bool bad_char = std::any_of(name->begin(), name->end(), [](char c) {
+      const auto u = static_cast<unsigned char>(c);
+      return u <= 0x20 || u == 0x7f;
+    });
+    if (name->empty() || bad_char || name->front() == '#') {
+      return InvalidArgumentError(fmt::format(
+          "{}: pair {}: image name \"{}\" is {}; hint: COLMAP's pairs file splits lines on "
+          "spaces and skips lines starting with '#', so rename the image",
+          path.string(), pair, *name,
+          name->empty()
+              ? "empty"
+              : (bad_char ? "holding whitespace or a control character" : "starting with '#'")));
+    }
+  }
+  if (name1 == name2) {
+    return InvalidArgumentError(
+        fmt::format("{}: pair {}: both images are \"{}\"; hint: an image is not matched with "
+                    "itself",
+                    path.string(), pair, name1));
+  }
+  return OkStatus();
+}
+
 Status WriteImagePairs(std::span<const std::pair<std::string, std::string>> pairs,
                        const std::filesystem::path& path) {
   std::string content;
   for (size_t k = 0; k < pairs.size(); ++k) {
-    for (const std::string* name : {&pairs[k].first, &pairs[k].second}) {
-      const bool bad_char = std::any_of(name->begin(), name->end(), [](char c) {
-        const auto u = static_cast<unsigned char>(c);
-        return u <= 0x20 || u == 0x7f;
-      });
-      if (name->empty() || bad_char || name->front() == '#') {
-        return InvalidArgumentError(fmt::format(
-            "{}: pair {}: image name \"{}\" is {}; hint: COLMAP's pairs file splits lines on "
-            "spaces and skips lines starting with '#', so rename the image",
-            path.string(), k, *name,
-            name->empty()
-                ? "empty"
-                : (bad_char ? "holding whitespace or a control character" : "starting with '#'")));
-      }
-    }
-    if (pairs[k].first == pairs[k].second) {
-      return InvalidArgumentError(
-          fmt::format("{}: pair {}: both images are \"{}\"; hint: an image is not matched with "
-                      "itself",
-                      path.string(), k, pairs[k].first));
-    }
+    RETURN_IF_ERROR(CheckImagePairNames(pairs[k].first, pairs[k].second, path, k));
     content += pairs[k].first;
     content += ' ';
     content += pairs[k].second;

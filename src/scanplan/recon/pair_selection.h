@@ -124,6 +124,11 @@ StatusOr<std::vector<std::pair<int, int>>> SelectImagePairs(
     std::span<const PairView> views, const PairSelectionOptions& options = {},
     const RayCaster* surface = nullptr);
 
+// The name checks of WriteImagePairs for pair number `pair` of the file at
+// `path` (also used by the raw matches file of recon/guided_matching.h).
+Status CheckImagePairNames(const std::string& name1, const std::string& name2,
+                           const std::filesystem::path& path, size_t pair);
+
 // Writes COLMAP's pairs file for `colmap matches_importer --match_type
 // pairs`: one "name_i name_j" line per pair, in the given order, names
 // relative to the image folder (as in COLMAP's database). Written atomically

@@ -63,6 +63,44 @@ struct Inputs {
   std::optional<GeodeticPoint> origin;
 };
 
+// The guided matches of `pairs` (image names), written for `colmap
+// matches_importer --match_type raw` at `path`; returns how many. Poses are
+// the photos' priors (the known poses), features read from the database.
+StatusOr<int64_t> MatchGuidedPairs(const std::vector<std::pair<std::string, std::string>>& pairs,
+                                   const Inputs& inputs, const ColmapDatabaseContents& db,
+                                   const Camera& camera, const fs::path& database,
+                                   const GuidedMatchingOptions& options, const fs::path& path) {
+  std::map<std::string, const Photo*> photo_by_name;
+  for (const Photo& photo : inputs.photos) photo_by_name[photo.name] = &photo;
+  std::map<std::string, size_t> slot;
+  std::vector<uint32_t> ids;
+  for (const auto& pair : pairs) {
+    for (const std::string* name : {&pair.first, &pair.second}) {
+      if (slot.count(*name) != 0) continue;
+      slot[*name] = ids.size();
+      ids.push_back(db.FindImage(*name)->image_id);
+    }
+  }
+  ASSIGN_OR_RETURN(const std::vector<ColmapFeatures> features, ReadColmapFeatures(database, ids));
+  std::vector<PairMatches> matched(pairs.size());
+  const int64_t n = static_cast<int64_t>(pairs.size());
+#pragma omp parallel for schedule(dynamic, 4)
+  for (int64_t k = 0; k < n; ++k) {
+    const auto& [first, second] = pairs[k];
+    const GuidedImage a{.features = &features[slot.at(first)],
+                        .camera = camera,
+                        .cam_from_world = *photo_by_name.at(first)->prior_cam_from_world};
+    const GuidedImage b{.features = &features[slot.at(second)],
+                        .camera = camera,
+                        .cam_from_world = *photo_by_name.at(second)->prior_cam_from_world};
+    matched[k] = {.name1 = first, .name2 = second, .matches = MatchGuided(a, b, options)};
+  }
+  int64_t total = 0;
+  for (const PairMatches& m : matched) total += static_cast<int64_t>(m.matches.size());
+  RETURN_IF_ERROR(WriteMatchesText(matched, path));
+  return total;
+}
+
 bool SameCamera(const Camera& a, const Camera& b) {
   if (a.model != b.model || a.width != b.width || a.height != b.height ||
       a.params.size() != b.params.size()) {
@@ -331,6 +369,7 @@ Status ReconOptions::Check() const {
   if (camera) RETURN_IF_ERROR(camera->Validate());
   if (origin) RETURN_IF_ERROR(CheckGeodeticPoint(*origin, "ReconOptions::origin"));
   RETURN_IF_ERROR(pairs.Check());
+  RETURN_IF_ERROR(guided.Check());
   RETURN_IF_ERROR(alignment.Check());
   RETURN_IF_ERROR(mesh.Check());
   ColmapRunnerOptions runner = colmap;
@@ -525,7 +564,23 @@ StatusOr<ReconResult> Reconstruct(const ReconInput& input, const ReconOptions& o
     new_pairs.emplace_back(inputs.photos[i].name, inputs.photos[j].name);
   }
   report.num_pairs_matched = static_cast<int>(new_pairs.size());
-  if (!new_pairs.empty()) {
+  const bool guided = options.guided_matching && options.mode == ReconMode::kKnownPoses &&
+                      options.pose_source == PoseSource::kColmapModel;
+  report.matcher = guided ? "guided" : "colmap";
+  if (!new_pairs.empty() && guided) {
+    ASSIGN_OR_RETURN(report.num_guided_matches,
+                     MatchGuidedPairs(new_pairs, inputs, db, camera, database, options.guided,
+                                      work / "matches.txt"));
+    RETURN_IF_ERROR(colmap
+                        .Run("matches_importer",
+                             {{"--database_path", database.string()},
+                              {"--match_list_path", (work / "matches.txt").string()},
+                              {"--match_type", "raw"},
+                              {"--SiftMatching.use_gpu", "0"},
+                              {"--SiftMatching.num_threads", threads}},
+                             colmap_progress)
+                        .status());
+  } else if (!new_pairs.empty()) {
     RETURN_IF_ERROR(WriteImagePairs(new_pairs, work / "pairs.txt"));
     RETURN_IF_ERROR(colmap
                         .Run("matches_importer",
@@ -731,6 +786,8 @@ std::string ReconReportJson(const ReconReport& report) {
   json["pose_source"] = report.pose_source;
   json["matching"] = report.matching;
   json["matching_used"] = report.matching_used;
+  json["matcher"] = report.matcher;
+  if (report.matcher == "guided") json["guided_matches"] = report.num_guided_matches;
   json["images"] = {{"total", report.num_images},
                     {"new", report.num_new_images},
                     {"registered", report.num_registered}};

@@ -22,6 +22,7 @@
 #include "scanplan/geometry/geodesy.h"
 #include "scanplan/io/colmap_model.h"
 #include "scanplan/recon/colmap_runner.h"
+#include "scanplan/recon/guided_matching.h"
 #include "scanplan/recon/pair_selection.h"
 #include "scanplan/recon/preview_mesher.h"
 #include "scanplan/recon/similarity.h"
@@ -84,6 +85,13 @@ struct ReconOptions {
   std::optional<GeodeticPoint> origin;
 
   PairSelectionOptions pairs;
+  // kKnownPoses from a pose model: match the chosen pairs with
+  // recon/guided_matching.h (features near the epipolar line the known
+  // poses predict; COLMAP's geometric verification after), not COLMAP's
+  // brute-force matcher. The poses are held fixed anyway, so matching may
+  // trust them. Off, or with GPS priors or kSfm: COLMAP's matcher.
+  bool guided_matching = true;
+  GuidedMatchingOptions guided;
   SimilarityRansacOptions alignment;
   PreviewMeshOptions mesh;
   ColmapRunnerOptions colmap;  // log_dir is set by Reconstruct
@@ -116,7 +124,9 @@ struct ReconStepTime {
 
 struct ReconReport {
   std::string mode, pose_source, matching;
-  std::string matching_used;  // what kAuto chose: "pairs" or "exhaustive"
+  std::string matching_used;       // what kAuto chose: "pairs" or "exhaustive"
+  std::string matcher;             // "guided" (recon/guided_matching.h) or "colmap"
+  int64_t num_guided_matches = 0;  // guided: matches handed to COLMAP's verification
   int num_images = 0, num_new_images = 0, num_registered = 0;
   int num_pairs_selected = 0;  // pairs the matcher was asked for (all, old and new)
   int num_pairs_matched = 0;   // new pairs matched in this run
