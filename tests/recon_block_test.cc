@@ -153,9 +153,23 @@ TEST_F(ReconBlockTest, AddedPhotosMatchOnlyNewPairs) {
   EXPECT_EQ(r1["pairs"]["matched_now"], 190);
   std::set<std::string> old_photos;
   for (int i = 0; i < 20; ++i) old_photos.insert(photos[i].filename().string());
-  std::istringstream pairs(ReadWholeFile(dir_ / "second" / "work" / "pairs.txt"));
+  // The pose-guided matcher writes COLMAP's raw matches file: per pair a
+  // "name1 name2" line, its "i j" match lines, then an empty line.
+  EXPECT_EQ(r2["matcher"], "guided");
+  std::istringstream pairs(ReadWholeFile(dir_ / "second" / "work" / "matches.txt"));
   int lines = 0;
-  for (std::string a, b; pairs >> a >> b; ++lines) {
+  bool header = true;
+  for (std::string line; std::getline(pairs, line);) {
+    if (line.empty()) {
+      header = true;
+      continue;
+    }
+    if (!header) continue;
+    header = false;
+    ++lines;
+    std::istringstream names(line);
+    std::string a, b;
+    names >> a >> b;
     EXPECT_FALSE(old_photos.count(a) != 0 && old_photos.count(b) != 0) << a << " " << b;
   }
   EXPECT_EQ(lines, r2["pairs"]["matched_now"].get<int>());
