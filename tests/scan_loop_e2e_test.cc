@@ -6,13 +6,12 @@
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
-
-#include <unistd.h>
 
 #include "scanplan/io/file_util.h"
 #include "scanplan/io/obj_writer.h"
@@ -54,6 +53,11 @@ class ScanLoopE2eTest : public ::testing::Test {
     options_->target_gsd_m_per_px = 0.06;
     options_->max_iterations = 1;
     options_->recon.max_num_features = 512;
+    // 320 x 240 photos with 512 features give few lines of sight: the
+    // default 1 m margin (erosion 2) leaves a survey's free space too thin
+    // for more than 14 views here, so this test keeps RayFreeSpace's own 1.
+    // Every flight is still checked against the ground truth.
+    options_->free_space.erosion_cells = 1;
   }
   static void TearDownTestSuite() {
     fs::remove_all(*dir_);

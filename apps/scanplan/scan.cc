@@ -40,7 +40,7 @@ struct ScanArgs {
   bool colmap_matcher = false;
   bool no_baseline = false;
   int free_space_closing = RayFreeSpaceOptions{}.closing_cells;
-  int free_space_erosion = RayFreeSpaceOptions{}.erosion_cells;
+  int free_space_erosion = ScanOptions{}.free_space.erosion_cells;
   bool compare_thesis = false;
   uint64_t seed = 1;
   std::string out = "scan";

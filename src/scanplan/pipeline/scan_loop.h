@@ -88,8 +88,13 @@ struct ScanOptions {
   // (0.25: the castle's 45,000 m^2 are 724,000 samples, 2-3 s).
   double coverage_spacing_m = 0.25;
   // Known free space below the survey altitude: lines of sight of the last
-  // model's photos (recon/ray_free_space.h).
-  RayFreeSpaceOptions free_space;
+  // model's photos (recon/ray_free_space.h). Eroded by 2 cells (1 m), not
+  // RayFreeSpaceOptions' 1: on the castle's iteration 2 (1,477 photos, their
+  // lines of sight grazing walls that have no points of their own) erosion 1
+  // let a view 0.85 m from a wall the preview lacked (the simulator refused
+  // the flight); erosion 2 kept every flight >= 1.18 m from the truth with
+  // 778 of 784 views flown.
+  RayFreeSpaceOptions free_space{.erosion_cells = 2};
   // COLMAP's settings for every reconstruction (feature count, image size).
   ReconOptions recon;
   // After the loop, fly the QGroundControl-like baseline with as many

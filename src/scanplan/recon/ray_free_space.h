@@ -55,6 +55,10 @@ struct RayFreeSpaceOptions {
   //   closing 2, erosion 2: 1,269 views, 0.27 m, 25 segments under 1 m
   // Closing bridges the shadow of parts of the walls that have no
   // triangulated points of their own (and that the preview mesh lacks).
+  // Later, with views chosen only where the zone reaches, the castle's
+  // iteration 2 (lines of sight of 1,477 photos): erosion 1 gave a view
+  // 0.85 m from a wall with no points; erosion 2 (the scan loop's default
+  // since) 778 of 784 views flown, closest approach 1.18 m.
   int closing_cells = 0;
   // Erosion by the 26-neighbourhood afterwards, this many times, [0, 8]:
   // the margin from anything that blocked the rays.
