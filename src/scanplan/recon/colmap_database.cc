@@ -169,7 +169,8 @@ StatusOr<std::vector<ColmapFeatures>> ReadColmapFeatures(const fs::path& path,
         const int bytes = sqlite3_column_bytes(row, 3);
         const auto* blob = static_cast<const unsigned char*>(sqlite3_column_blob(row, 3));
         if (rows < 0 || cols < 2 || cols > 6 ||
-            bytes != rows * cols * static_cast<int>(sizeof(float)) ||
+            static_cast<int64_t>(bytes) !=
+                static_cast<int64_t>(rows) * cols * static_cast<int64_t>(sizeof(float)) ||
             (rows > 0 && blob == nullptr)) {
           return DataLossError(fmt::format("{}: image {}: keypoints of {} x {} floats in {} bytes",
                                            path.string(), id, rows, cols, bytes));
@@ -194,7 +195,8 @@ StatusOr<std::vector<ColmapFeatures>> ReadColmapFeatures(const fs::path& path,
         const int cols = sqlite3_column_int(row, 2);
         const int bytes = sqlite3_column_bytes(row, 3);
         const auto* blob = static_cast<const unsigned char*>(sqlite3_column_blob(row, 3));
-        if (rows < 0 || cols != 128 || bytes != rows * 128 || (rows > 0 && blob == nullptr)) {
+        if (rows < 0 || cols != 128 || static_cast<int64_t>(bytes) != int64_t{128} * rows ||
+            (rows > 0 && blob == nullptr)) {
           return DataLossError(fmt::format("{}: image {}: descriptors of {} x {} bytes in {}",
                                            path.string(), id, rows, cols, bytes));
         }
