@@ -44,6 +44,35 @@ Status ForEachRow(sqlite3* db, const fs::path& path, const char* sql, RowFn&& ro
   }
 }
 
+// Opens `path` read-only, waiting up to 5 s for a writer's lock.
+StatusOr<Database> OpenReadOnly(const fs::path& path) {
+  sqlite3* raw = nullptr;
+  if (sqlite3_open_v2(path.c_str(), &raw, SQLITE_OPEN_READONLY, nullptr) != SQLITE_OK) {
+    Database closer(raw);
+    return DataLossError(fmt::format("{}: cannot open as an SQLite database: {}", path.string(),
+                                     raw != nullptr ? sqlite3_errmsg(raw) : "out of memory"));
+  }
+  Database db(raw);
+  sqlite3_busy_timeout(db.get(), 5000);
+  return db;
+}
+
+// The rows of a features table (keypoints or descriptors: image_id, rows,
+// cols, data) of the images in `slot`, passed to `read` as (slot, rows, cols,
+// bytes, blob).
+template <typename ReadFn>
+Status ForEachFeatureRow(sqlite3* db, const fs::path& path, const char* sql,
+                         const std::map<uint32_t, size_t>& slot, ReadFn&& read) {
+  return ForEachRow(db, path, sql, [&](sqlite3_stmt* row) -> Status {
+    const auto id = static_cast<uint32_t>(sqlite3_column_int64(row, 0));
+    const auto it = slot.find(id);
+    if (it == slot.end()) return OkStatus();
+    return read(id, it->second, sqlite3_column_int(row, 1), sqlite3_column_int(row, 2),
+                sqlite3_column_bytes(row, 3),
+                static_cast<const unsigned char*>(sqlite3_column_blob(row, 3)));
+  });
+}
+
 }  // namespace
 
 uint64_t ColmapPairId(uint32_t image_id1, uint32_t image_id2) {
@@ -68,14 +97,7 @@ StatusOr<ColmapDatabaseContents> ReadColmapDatabase(const fs::path& path) {
   ColmapDatabaseContents contents;
   std::error_code error;
   if (!fs::exists(path, error)) return contents;
-  sqlite3* raw = nullptr;
-  if (sqlite3_open_v2(path.c_str(), &raw, SQLITE_OPEN_READONLY, nullptr) != SQLITE_OK) {
-    Database closer(raw);
-    return DataLossError(fmt::format("{}: cannot open as an SQLite database: {}", path.string(),
-                                     raw != nullptr ? sqlite3_errmsg(raw) : "out of memory"));
-  }
-  Database db(raw);
-  sqlite3_busy_timeout(db.get(), 5000);
+  ASSIGN_OR_RETURN(const Database db, OpenReadOnly(path));
 
   RETURN_IF_ERROR(ForEachRow(
       db.get(), path,
@@ -146,28 +168,14 @@ StatusOr<ColmapDatabaseContents> ReadColmapDatabase(const fs::path& path) {
 
 StatusOr<std::vector<ColmapFeatures>> ReadColmapFeatures(const fs::path& path,
                                                          const std::vector<uint32_t>& image_ids) {
-  sqlite3* raw = nullptr;
-  if (sqlite3_open_v2(path.c_str(), &raw, SQLITE_OPEN_READONLY, nullptr) != SQLITE_OK) {
-    Database closer(raw);
-    return DataLossError(fmt::format("{}: cannot open as an SQLite database: {}", path.string(),
-                                     raw != nullptr ? sqlite3_errmsg(raw) : "out of memory"));
-  }
-  Database db(raw);
-  sqlite3_busy_timeout(db.get(), 5000);
+  ASSIGN_OR_RETURN(const Database db, OpenReadOnly(path));
   std::map<uint32_t, size_t> slot;
   for (size_t i = 0; i < image_ids.size(); ++i) slot.emplace(image_ids[i], i);
   std::vector<ColmapFeatures> features(image_ids.size());
   std::vector<char> has_keypoints(image_ids.size(), 0), has_descriptors(image_ids.size(), 0);
-  RETURN_IF_ERROR(ForEachRow(
-      db.get(), path, "SELECT image_id, rows, cols, data FROM keypoints",
-      [&](sqlite3_stmt* row) -> Status {
-        const auto id = static_cast<uint32_t>(sqlite3_column_int64(row, 0));
-        const auto it = slot.find(id);
-        if (it == slot.end()) return OkStatus();
-        const int rows = sqlite3_column_int(row, 1);
-        const int cols = sqlite3_column_int(row, 2);
-        const int bytes = sqlite3_column_bytes(row, 3);
-        const auto* blob = static_cast<const unsigned char*>(sqlite3_column_blob(row, 3));
+  RETURN_IF_ERROR(ForEachFeatureRow(
+      db.get(), path, "SELECT image_id, rows, cols, data FROM keypoints", slot,
+      [&](uint32_t id, size_t i, int rows, int cols, int bytes, const unsigned char* blob) {
         if (rows < 0 || cols < 2 || cols > 6 ||
             static_cast<int64_t>(bytes) !=
                 static_cast<int64_t>(rows) * cols * static_cast<int64_t>(sizeof(float)) ||
@@ -175,34 +183,25 @@ StatusOr<std::vector<ColmapFeatures>> ReadColmapFeatures(const fs::path& path,
           return DataLossError(fmt::format("{}: image {}: keypoints of {} x {} floats in {} bytes",
                                            path.string(), id, rows, cols, bytes));
         }
-        ColmapFeatures& f = features[it->second];
-        f.keypoints.resize(rows);
+        features[i].keypoints.resize(rows);
         for (int r = 0; r < rows; ++r) {
           float xy[2];
           std::memcpy(xy, blob + static_cast<size_t>(r) * cols * sizeof(float), sizeof(xy));
-          f.keypoints[r] = Eigen::Vector2f(xy[0], xy[1]);
+          features[i].keypoints[r] = Eigen::Vector2f(xy[0], xy[1]);
         }
-        has_keypoints[it->second] = 1;
+        has_keypoints[i] = 1;
         return OkStatus();
       }));
-  RETURN_IF_ERROR(ForEachRow(
-      db.get(), path, "SELECT image_id, rows, cols, data FROM descriptors",
-      [&](sqlite3_stmt* row) -> Status {
-        const auto id = static_cast<uint32_t>(sqlite3_column_int64(row, 0));
-        const auto it = slot.find(id);
-        if (it == slot.end()) return OkStatus();
-        const int rows = sqlite3_column_int(row, 1);
-        const int cols = sqlite3_column_int(row, 2);
-        const int bytes = sqlite3_column_bytes(row, 3);
-        const auto* blob = static_cast<const unsigned char*>(sqlite3_column_blob(row, 3));
+  RETURN_IF_ERROR(ForEachFeatureRow(
+      db.get(), path, "SELECT image_id, rows, cols, data FROM descriptors", slot,
+      [&](uint32_t id, size_t i, int rows, int cols, int bytes, const unsigned char* blob) {
         if (rows < 0 || cols != 128 || static_cast<int64_t>(bytes) != int64_t{128} * rows ||
             (rows > 0 && blob == nullptr)) {
           return DataLossError(fmt::format("{}: image {}: descriptors of {} x {} bytes in {}",
                                            path.string(), id, rows, cols, bytes));
         }
-        ColmapFeatures& f = features[it->second];
-        f.descriptors.assign(blob, blob + bytes);
-        has_descriptors[it->second] = 1;
+        features[i].descriptors.assign(blob, blob + bytes);
+        has_descriptors[i] = 1;
         return OkStatus();
       }));
   for (size_t i = 0; i < image_ids.size(); ++i) {

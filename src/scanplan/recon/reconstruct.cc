@@ -567,26 +567,21 @@ StatusOr<ReconResult> Reconstruct(const ReconInput& input, const ReconOptions& o
   const bool guided = options.guided_matching && options.mode == ReconMode::kKnownPoses &&
                       options.pose_source == PoseSource::kColmapModel;
   report.matcher = guided ? "guided" : "colmap";
-  if (!new_pairs.empty() && guided) {
-    ASSIGN_OR_RETURN(report.num_guided_matches,
-                     MatchGuidedPairs(new_pairs, inputs, db, camera, database, options.guided,
-                                      work / "matches.txt"));
+  if (!new_pairs.empty()) {
+    // Guided: our matches, verified by COLMAP ("raw"); else COLMAP matches
+    // and verifies the listed pairs ("pairs").
+    const fs::path list = work / (guided ? "matches.txt" : "pairs.txt");
+    if (guided) {
+      ASSIGN_OR_RETURN(report.num_guided_matches, MatchGuidedPairs(new_pairs, inputs, db, camera,
+                                                                   database, options.guided, list));
+    } else {
+      RETURN_IF_ERROR(WriteImagePairs(new_pairs, list));
+    }
     RETURN_IF_ERROR(colmap
                         .Run("matches_importer",
                              {{"--database_path", database.string()},
-                              {"--match_list_path", (work / "matches.txt").string()},
-                              {"--match_type", "raw"},
-                              {"--SiftMatching.use_gpu", "0"},
-                              {"--SiftMatching.num_threads", threads}},
-                             colmap_progress)
-                        .status());
-  } else if (!new_pairs.empty()) {
-    RETURN_IF_ERROR(WriteImagePairs(new_pairs, work / "pairs.txt"));
-    RETURN_IF_ERROR(colmap
-                        .Run("matches_importer",
-                             {{"--database_path", database.string()},
-                              {"--match_list_path", (work / "pairs.txt").string()},
-                              {"--match_type", "pairs"},
+                              {"--match_list_path", list.string()},
+                              {"--match_type", guided ? "raw" : "pairs"},
                               {"--SiftMatching.use_gpu", "0"},
                               {"--SiftMatching.num_threads", threads}},
                              colmap_progress)
