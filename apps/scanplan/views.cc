@@ -90,7 +90,8 @@ Status Run(const ViewsArgs& args) {
       .target_all = target_all,
       .roi = roi,
       .home = home,
-      .deficiency = {.max_edge_length_m = args.max_edge_m},
+      .deficiency = {.max_edge_length_m = args.max_edge_m,
+                     .require_covered = args.target == "uncovered"},
       .dbscan = {.epsilon_m = args.epsilon_m,
                  .min_points = args.min_points,
                  .max_points = args.max_points,
@@ -156,10 +157,12 @@ Status Run(const ViewsArgs& args) {
   std::printf(
       "%s\n",
       fmt::format(
-          "views: {} deficient triangles ({:.1f} m^2; {:.1f} m^2 outside the ROI), {} textureless "
+          "views: {} deficient triangles ({:.1f} m^2, {:.1f} m^2 of them not covered by the "
+          "photos; {:.1f} m^2 outside the ROI), {} textureless "
           "({:.1f} m^2), {} clusters ({} noise points), {} candidates, {} views chosen ({:.0f} % "
           "of {:.1f} m^2 seen twice) -> {} |{} | total {:.2f}s",
-          deficient.triangles, deficient.area_m2, result.outside_roi_area_m2, textureless.triangles,
+          deficient.triangles, deficient.area_m2, result.uncovered.area_m2,
+          result.outside_roi_area_m2, textureless.triangles,
           textureless.area_m2, result.num_clusters, result.num_noise, result.num_candidates,
           selection.chosen.size(),
           selection.total_area_m2 > 0 ? 100.0 * selection.covered_area_m2 / selection.total_area_m2
@@ -192,8 +195,10 @@ Command RegisterViews(CLI::App& app) {
       ->check(CLI::IsMember({"thesis", "coverage"}))
       ->capture_default_str();
   sub->add_option("--target", args->target,
-                  "deficient (large triangles only) or all (full coverage of the model)")
-      ->check(CLI::IsMember({"deficient", "all"}))
+                  "deficient (large triangles only), uncovered (also the small ones the --model "
+                  "photos do not cover: two views at the GSD, 5 degrees apart) or all (full "
+                  "coverage of the model)")
+      ->check(CLI::IsMember({"deficient", "uncovered", "all"}))
       ->capture_default_str();
   sub->add_option("--max-edge", args->max_edge_m,
                   "A triangle with an edge longer than this has too little detail, m")

@@ -10,6 +10,7 @@
 #include <unordered_map>
 #include <utility>
 
+#include "scanplan/geometry/point_kd_tree.h"
 #include "scanplan/util/check.h"
 #include "scanplan/util/log.h"
 
@@ -122,31 +123,89 @@ TriangleMesh OccluderMesh(const TriangleMesh& mesh, const std::vector<TriangleIn
   return out;
 }
 
-// Existing images that see a (sub-)triangle well; see FindDeficientSurface.
-int CountGoodViews(const Eigen::Vector3d& centroid, const Eigen::Vector3d& unit_normal,
-                   std::span<const PreparedCamera> cameras, const DeficiencyOptions& options,
-                   double cos_max_incidence, const RayCaster& occluders) {
+// The cameras near a point: a KD-tree over the centres, queried within the
+// largest distance at which any camera still reaches the GSD limit.
+class CameraIndex {
+ public:
+  CameraIndex(std::span<const PreparedCamera> cameras, double max_gsd_m_per_px)
+      : cameras_(cameras), cloud_{.points = &centres_} {
+    double radius = 0.0;
+    for (const PreparedCamera& view : cameras) {
+      centres_.push_back(view.center);
+      radius = std::max(radius, view.camera->DistanceForGsd(max_gsd_m_per_px));
+    }
+    // nanoflann's radius is squared and exclusive: widen it a little.
+    radius2_ = radius * radius * (1.0 + 1e-6) + 1e-9;
+    tree_ = std::make_unique<PointKdTree>(
+        3, cloud_, nanoflann::KDTreeSingleIndexAdaptorParams(kPointKdTreeLeafSize));
+  }
+
+  // Indices of the cameras within the radius of `point`, ascending (so the
+  // callers' results do not depend on the tree's order).
+  void Near(const Eigen::Vector3d& point, std::vector<std::pair<uint32_t, double>>& scratch,
+            std::vector<uint32_t>& out) const {
+    scratch.clear();
+    tree_->radiusSearch(point.data(), radius2_, scratch, nanoflann::SearchParams(32, 0.0f, false));
+    out.clear();
+    for (const auto& item : scratch) out.push_back(item.first);
+    std::sort(out.begin(), out.end());
+  }
+
+  const PreparedCamera& operator[](uint32_t i) const { return cameras_[i]; }
+
+ private:
+  std::span<const PreparedCamera> cameras_;
+  std::vector<Eigen::Vector3d> centres_;
+  Vector3dCloud cloud_;
+  double radius2_ = 0.0;
+  std::unique_ptr<PointKdTree> tree_;
+};
+
+// Scratch space of one thread.
+struct ViewScratch {
+  std::vector<std::pair<uint32_t, double>> found;
+  std::vector<uint32_t> near;
+  std::vector<Eigen::Vector3d> directions;
+};
+
+// The unit directions from `centroid` to the existing images that see a
+// (sub-)triangle well with pixels of at most `max_gsd_m_per_px` (see
+// FindDeficientSurface), in camera order, into scratch.directions.
+void GoodViewDirections(const Eigen::Vector3d& centroid, const Eigen::Vector3d& unit_normal,
+                        const CameraIndex& cameras, double max_gsd_m_per_px,
+                        double cos_max_incidence, const RayCaster& occluders,
+                        ViewScratch& scratch) {
   const Eigen::Vector3d origin = centroid + occluders.surface_epsilon_m() * unit_normal;
-  int count = 0;
-  for (const PreparedCamera& view : cameras) {
+  cameras.Near(centroid, scratch.found, scratch.near);
+  scratch.directions.clear();
+  for (const uint32_t index : scratch.near) {
+    const PreparedCamera& view = cameras[index];
     const Eigen::Vector3d to_camera = view.center - centroid;
     const double distance = to_camera.norm();
     if (!(distance > 0.0)) continue;
     // Incidence: cos(angle) = n . (C - c) / |C - c|; also rejects the back side.
     if (unit_normal.dot(to_camera) < cos_max_incidence * distance) continue;
-    // Resolution (tolerance for rounding at exactly the target).
-    if (view.camera->GsdAtDistance(distance) > options.target_gsd_m_per_px * (1.0 + 1e-9)) {
-      continue;
-    }
+    // Resolution (tolerance for rounding at exactly the limit).
+    if (view.camera->GsdAtDistance(distance) > max_gsd_m_per_px * (1.0 + 1e-9)) continue;
     // In the image.
     const Eigen::Vector3d in_cam = view.cam_from_world * centroid;
     if (!(in_cam.z() > 0.0)) continue;
     if (!view.camera->InImage(view.camera->ImgFromCam(in_cam))) continue;
     // Line of sight, last: the only test that touches the BVH.
     if (!occluders.SegmentClear(origin, view.center)) continue;
-    ++count;
+    scratch.directions.push_back(to_camera / distance);
   }
-  return count;
+}
+
+// Whether some pair of unit directions is at least the angle whose cosine
+// is given apart.
+bool HasWidePair(const std::vector<Eigen::Vector3d>& directions, double cos_min_angle) {
+  for (size_t a = 0; a < directions.size(); ++a) {
+    for (size_t b = a + 1; b < directions.size(); ++b) {
+      if (directions[a].dot(directions[b]) <= cos_min_angle) return true;
+    }
+  }
+  return false;
 }
 
 }  // namespace
@@ -186,6 +245,16 @@ Status DeficiencyOptions::Check() const {
   if (min_good_views < 1) {
     return InvalidArgumentError(
         fmt::format("DeficiencyOptions::min_good_views = {} must be >= 1", min_good_views));
+  }
+  if (!std::isfinite(covered_gsd_tolerance) || !(covered_gsd_tolerance >= 1.0)) {
+    return InvalidArgumentError(fmt::format(
+        "DeficiencyOptions::covered_gsd_tolerance = {} must be finite and >= 1",
+        covered_gsd_tolerance));
+  }
+  if (!(min_triangulation_angle_deg >= 0.0 && min_triangulation_angle_deg <= 90.0)) {
+    return InvalidArgumentError(
+        fmt::format("DeficiencyOptions::min_triangulation_angle_deg = {} must be in [0, 90] degrees",
+                    min_triangulation_angle_deg));
   }
   return OkStatus();
 }
@@ -311,27 +380,41 @@ StatusOr<DeficiencyResult> FindDeficientSurface(const TriangleMesh& mesh,
   const auto num_out = static_cast<int64_t>(result.mesh.triangles.size());
   SCANPLAN_CHECK(num_out == output_triangles) << num_out << " != " << output_triangles;
 
-  // 4. Good views of every flagged triangle. Each triangle writes only its
-  //    own entry, so the result does not depend on the thread count.
+  // 4. Good views of every flagged triangle, and with require_covered the
+  //    multi-view test of the others. Each triangle writes only its own
+  //    entries, so the result does not depend on the thread count.
   result.good_views.assign(static_cast<size_t>(num_out), 0);
+  const bool multi_view = options.require_covered && !options.target_all;
+  std::vector<uint8_t> covered(static_cast<size_t>(num_out), 0);
   const bool any_flagged = std::find(flagged.begin(), flagged.end(), 1) != flagged.end();
-  if (any_flagged && !prepared.empty()) {
+  if ((any_flagged || multi_view) && !prepared.empty()) {
     std::unique_ptr<RayCaster> own_occluders;
     if (occluders == nullptr) {
       ASSIGN_OR_RETURN(own_occluders, RayCaster::Build(OccluderMesh(mesh, info)));
       occluders = own_occluders.get();
     }
+    const double covered_gsd = options.target_gsd_m_per_px * options.covered_gsd_tolerance;
+    const CameraIndex index(prepared, multi_view ? covered_gsd : options.target_gsd_m_per_px);
     const double cos_max_incidence = std::cos(options.max_incidence_deg * std::numbers::pi / 180.0);
+    const double cos_min_angle =
+        std::cos(options.min_triangulation_angle_deg * std::numbers::pi / 180.0);
     const TriangleMesh& out = result.mesh;
-#pragma omp parallel for schedule(dynamic, 64)
-    for (int64_t t = 0; t < num_out; ++t) {
-      if (!flagged[t]) continue;
-      const Eigen::Vector3i& tri = out.triangles[t];
-      const Eigen::Vector3d centroid =
-          (out.positions[tri[0]] + out.positions[tri[1]] + out.positions[tri[2]]) / 3.0;
-      const Eigen::Vector3d normal = out.TriangleCross(static_cast<size_t>(t)).normalized();
-      result.good_views[t] =
-          CountGoodViews(centroid, normal, prepared, options, cos_max_incidence, *occluders);
+#pragma omp parallel
+    {
+      ViewScratch scratch;
+#pragma omp for schedule(dynamic, 64)
+      for (int64_t t = 0; t < num_out; ++t) {
+        if (!flagged[t] && !multi_view) continue;
+        const Eigen::Vector3i& tri = out.triangles[t];
+        const Eigen::Vector3d centroid =
+            (out.positions[tri[0]] + out.positions[tri[1]] + out.positions[tri[2]]) / 3.0;
+        const Eigen::Vector3d normal = out.TriangleCross(static_cast<size_t>(t)).normalized();
+        GoodViewDirections(centroid, normal, index,
+                           flagged[t] ? options.target_gsd_m_per_px : covered_gsd,
+                           cos_max_incidence, *occluders, scratch);
+        result.good_views[t] = static_cast<int>(scratch.directions.size());
+        if (!flagged[t]) covered[t] = HasWidePair(scratch.directions, cos_min_angle) ? 1 : 0;
+      }
     }
   }
 
@@ -343,6 +426,10 @@ StatusOr<DeficiencyResult> FindDeficientSurface(const TriangleMesh& mesh,
       c = !options.target_all && result.good_views[t] >= options.min_good_views
               ? SurfaceClass::kTextureless
               : SurfaceClass::kDeficient;
+    } else if (multi_view && covered[t] == 0) {
+      c = SurfaceClass::kDeficient;
+      ++result.uncovered.triangles;
+      result.uncovered.area_m2 += result.mesh.TriangleArea(static_cast<size_t>(t));
     }
     result.classes[t] = c;
     DeficiencyResult::ClassTotal& total = result.totals[static_cast<size_t>(c)];

@@ -27,6 +27,16 @@
 //                         |yes (and !target_all)        |no
 //                      kTextureless                  kDeficient  -> targets.h
 //
+// The edge test says where the model lacks detail, not whether the photos
+// can give it: a preview has small triangles wherever features matched,
+// which the survey's far, steep photos achieve on roofs and on wall tops
+// seen at a slant. The optional multi-view test (require_covered, not in
+// the thesis) also flags a kDetailed triangle that the images so far do not
+// cover the way eval/coverage.h measures: two good views (GSD relaxed by
+// covered_gsd_tolerance) of which some pair is min_triangulation_angle_deg
+// or more apart at the centroid. It uses only the known poses and the
+// preview, so it works on a real site as well as in the simulator.
+//
 // Frames and units: the mesh and the cameras share one metric frame (local
 // ENU metres, z up); poses follow COLMAP (cam_from_world, camera looks
 // along +z).
@@ -91,6 +101,17 @@ struct DeficiencyOptions {
   // Good views that make a flagged triangle textureless, >= 1. The thesis
   // asks for three: two images match a feature, a third confirms it.
   int min_good_views = 3;
+  // The multi-view test (see the file comment): a kDetailed triangle
+  // without a covering pair of good views becomes kDeficient. Ignored with
+  // target_all (every triangle is a target anyway).
+  bool require_covered = false;
+  // A view counts for the multi-view test up to target_gsd_m_per_px x this,
+  // >= 1, finite: the same 1.5 as CoverageOptions::gsd_tolerance, so the
+  // test asks for what the loop measures.
+  double covered_gsd_tolerance = 1.5;
+  // Least angle between the directions to two good views for the pair to
+  // cover, degrees, in [0, 90]: CoverageOptions::min_triangulation_angle_deg.
+  double min_triangulation_angle_deg = 5.0;
 
   // OK, or INVALID_ARGUMENT naming "DeficiencyOptions::<field> = <value>"
   // and the rule it breaks.
@@ -109,14 +130,18 @@ struct DeficiencyResult {
   std::vector<SurfaceClass> classes;  // per triangle of `mesh`
   std::vector<int> source_triangle;   // per triangle of `mesh`: its index in the input
   // Per triangle of `mesh`: existing images that see it well (see
-  // DeficiencyOptions::min_good_views); 0 for kDetailed triangles, which are
-  // not tested.
+  // DeficiencyOptions::min_good_views). Triangles the edge test keeps are
+  // only tested with require_covered; then this counts their views at the
+  // multi-view test's relaxed GSD. Untested triangles have 0.
   std::vector<int> good_views;
   struct ClassTotal {
     int triangles = 0;   // triangles of `mesh` in the class
     double area_m2 = 0;  // their total area, square metres
   };
   std::array<ClassTotal, 3> totals;  // indexed by SurfaceClass
+  // The kDeficient triangles that only the multi-view test flagged (part of
+  // totals[kDeficient]); zero without require_covered.
+  ClassTotal uncovered;
   // Input triangles skipped and left out of `mesh`: zero area (collinear or
   // repeated vertices, |cross| <= 1e-12 x longest edge^2) or a non-finite
   // vertex. Logged as one warning.
@@ -139,6 +164,11 @@ struct DeficiencyResult {
 // RayCaster over the same mesh; it may be a different, e.g. denser, one);
 // nullptr builds one from the non-degenerate triangles of `mesh`. Without
 // cameras every flagged triangle is kDeficient.
+//
+// With options.require_covered, a triangle the edge test keeps is
+// kDeficient unless two of its good views (the same tests, with the GSD up
+// to target_gsd_m_per_px x covered_gsd_tolerance) have directions from c at
+// least min_triangulation_angle_deg apart.
 //
 // No flagged triangle is an ordinary outcome (all kDetailed, totals say so).
 //

@@ -133,6 +133,12 @@ TEST(DeficiencyOptionsTest, EachRuleIsChecked) {
       {{.max_incidence_deg = 90.0}, "DeficiencyOptions::max_incidence_deg = 90"},
       {{.max_incidence_deg = nan}, "DeficiencyOptions::max_incidence_deg = nan"},
       {{.min_good_views = 0}, "DeficiencyOptions::min_good_views = 0"},
+      {{.covered_gsd_tolerance = 0.5}, "DeficiencyOptions::covered_gsd_tolerance = 0.5"},
+      {{.covered_gsd_tolerance = inf}, "DeficiencyOptions::covered_gsd_tolerance = inf"},
+      {{.min_triangulation_angle_deg = 91.0},
+       "DeficiencyOptions::min_triangulation_angle_deg = 91"},
+      {{.min_triangulation_angle_deg = nan},
+       "DeficiencyOptions::min_triangulation_angle_deg = nan"},
   };
   for (const Case& c : cases) {
     const Status status = c.options.Check();
@@ -382,6 +388,100 @@ TEST(FindDeficientSurfaceTest, AttributesAreInterpolated) {
   }
 }
 
+// The multi-view test on a fine face (every edge <= 1.41 m, so the edge
+// test keeps all of it): the 10 x 10 m plane x = 10 facing +x, 200
+// triangles. TestCamera's GSD is 0.005 m/px at 10 m; the test's limit is
+// 0.01 x 1.5 = 0.015 m/px, i.e. 30 m.
+TriangleMesh FineFace() { return Grid(Eigen::Vector3d(10, 0, 0), 10 * kY, 10 * kZ, 10, 10); }
+
+DeficiencyOptions CoveredOptions() {
+  DeficiencyOptions options = TestOptions();
+  options.require_covered = true;
+  return options;
+}
+
+TEST(FindDeficientSurfaceTest, MultiViewTestFlagsWhatNoPairCovers) {
+  // No photos: every triangle is a target, and only the multi-view test
+  // made it one.
+  StatusOr<DeficiencyResult> result = FindDeficientSurface(FineFace(), {}, CoveredOptions());
+  ASSERT_TRUE(result.ok()) << result.status().ToString();
+  EXPECT_EQ(result->totals[1].triangles, 200);
+  EXPECT_EQ(result->uncovered.triangles, 200);
+  EXPECT_NEAR(result->uncovered.area_m2, 100.0, 1e-9);
+
+  // Two cameras 10 m out, 4 m apart: from any centroid their directions are
+  // at least 17 degrees apart (at a corner: cos = 146 / (sqrt(134) x
+  // sqrt(174)) = 0.956), so the face is covered and stays detailed.
+  const std::vector<ObservingCamera> wide = {FaceCamera(Eigen::Vector3d(20, 3, 5)),
+                                             FaceCamera(Eigen::Vector3d(20, 7, 5))};
+  result = FindDeficientSurface(FineFace(), wide, CoveredOptions());
+  ASSERT_TRUE(result.ok()) << result.status().ToString();
+  EXPECT_EQ(result->totals[0].triangles, 200);
+  EXPECT_EQ(result->uncovered.triangles, 0);
+  for (const int views : result->good_views) EXPECT_EQ(views, 2);
+  // Without the test nothing is flagged and nothing is tested.
+  result = FindDeficientSurface(FineFace(), wide, TestOptions());
+  ASSERT_TRUE(result.ok()) << result.status().ToString();
+  EXPECT_EQ(result->totals[0].triangles, 200);
+  for (const int views : result->good_views) EXPECT_EQ(views, 0);
+
+  // 0.2 m apart, 10 m or more away: 0.2 / 10 rad = 1.15 degrees at most,
+  // under 5; both views count, but no pair covers.
+  const std::vector<ObservingCamera> narrow = {FaceCamera(Eigen::Vector3d(20, 5, 5)),
+                                               FaceCamera(Eigen::Vector3d(20, 5.2, 5))};
+  result = FindDeficientSurface(FineFace(), narrow, CoveredOptions());
+  ASSERT_TRUE(result.ok()) << result.status().ToString();
+  EXPECT_EQ(result->uncovered.triangles, 200);
+  for (const int views : result->good_views) EXPECT_EQ(views, 2);
+  // A 0.5 degree limit accepts them (0.2 / 14.2 rad = 0.8 degrees at the
+  // far corners).
+  DeficiencyOptions one_degree = CoveredOptions();
+  one_degree.min_triangulation_angle_deg = 0.5;
+  result = FindDeficientSurface(FineFace(), narrow, one_degree);
+  ASSERT_TRUE(result.ok()) << result.status().ToString();
+  EXPECT_EQ(result->uncovered.triangles, 0);
+}
+
+TEST(FindDeficientSurfaceTest, MultiViewTestRelaxesTheGsdByItsTolerance) {
+  // The second camera is 30.4 to 33.9 m from the face: 0.0152-0.0170 m/px,
+  // over 0.01 x 1.5 everywhere, inside 0.01 x 2. The line through the two
+  // cameras meets the plane at (10, -3, 5), off the face, so their
+  // directions are 9.9 degrees or more apart on it.
+  const std::vector<ObservingCamera> cameras = {FaceCamera(Eigen::Vector3d(20, 3, 5)),
+                                                FaceCamera(Eigen::Vector3d(40, 15, 5))};
+  StatusOr<DeficiencyResult> result = FindDeficientSurface(FineFace(), cameras, CoveredOptions());
+  ASSERT_TRUE(result.ok()) << result.status().ToString();
+  EXPECT_EQ(result->uncovered.triangles, 200);
+  for (const int views : result->good_views) EXPECT_EQ(views, 1);
+  DeficiencyOptions relaxed = CoveredOptions();
+  relaxed.covered_gsd_tolerance = 2.0;
+  result = FindDeficientSurface(FineFace(), cameras, relaxed);
+  ASSERT_TRUE(result.ok()) << result.status().ToString();
+  EXPECT_EQ(result->uncovered.triangles, 0);
+  for (const int views : result->good_views) EXPECT_EQ(views, 2);
+}
+
+TEST(FindDeficientSurfaceTest, MultiViewTestLeavesTheEdgeTestAlone) {
+  // The coarse face is still textureless (three good views); the five fine
+  // faces, which no camera sees from the front, are uncovered targets.
+  StatusOr<DeficiencyResult> result =
+      FindDeficientSurface(CoarseFaceCube(), ThreeFrontCameras(), CoveredOptions());
+  ASSERT_TRUE(result.ok()) << result.status().ToString();
+  EXPECT_EQ(CoarseFaceGoodViews(*result, SurfaceClass::kTextureless), 3);
+  EXPECT_EQ(result->totals[2].triangles, 128);
+  EXPECT_EQ(result->totals[1].triangles, 1000);
+  EXPECT_EQ(result->totals[0].triangles, 0);
+  EXPECT_EQ(result->uncovered.triangles, 1000);
+  EXPECT_NEAR(result->uncovered.area_m2, 500.0, 1e-9);
+  // target_all already targets everything: the test is not applied.
+  DeficiencyOptions all = CoveredOptions();
+  all.target_all = true;
+  result = FindDeficientSurface(CoarseFaceCube(), ThreeFrontCameras(), all);
+  ASSERT_TRUE(result.ok()) << result.status().ToString();
+  EXPECT_EQ(result->totals[1].triangles, 1128);
+  EXPECT_EQ(result->uncovered.triangles, 0);
+}
+
 TEST(FindDeficientSurfaceTest, SameResultForAnyThreadCount) {
   TriangleMesh scene = CoarseFaceCube();
   scene.Append(Wall());
@@ -399,6 +499,17 @@ TEST(FindDeficientSurfaceTest, SameResultForAnyThreadCount) {
   EXPECT_EQ(one->good_views, four->good_views);
   EXPECT_EQ(one->classes, four->classes);
   EXPECT_EQ(one->mesh.positions, four->mesh.positions);
+  // And with the multi-view test.
+  options.require_covered = true;
+  omp_set_num_threads(1);
+  const StatusOr<DeficiencyResult> one_covered = FindDeficientSurface(scene, cameras, options);
+  omp_set_num_threads(4);
+  const StatusOr<DeficiencyResult> four_covered = FindDeficientSurface(scene, cameras, options);
+  omp_set_num_threads(threads);
+  ASSERT_TRUE(one_covered.ok() && four_covered.ok());
+  EXPECT_EQ(one_covered->good_views, four_covered->good_views);
+  EXPECT_EQ(one_covered->classes, four_covered->classes);
+  EXPECT_GT(one_covered->uncovered.triangles, 0);
   // The partial camera makes the good-view counts differ over the face.
   EXPECT_GT(one->totals[1].triangles, 0);
   EXPECT_GT(one->totals[2].triangles, 0);

@@ -61,6 +61,9 @@ ordered_json Fingerprint(const ScanOptions& options) {
       {"max_flight_time_s", options.max_flight_time_s},
       {"coverage_spacing_m", options.coverage_spacing_m},
       {"coverage_of", "ground truth inside the ROI"},
+      // Where a view may be (not an option): inside the flight region, the
+      // ROI grown by the planner's margin.
+      {"views", {{"positions", "flight region"}}},
       {"free_space",
        {{"resolution_m", options.free_space.resolution_m},
         {"stop_short_m", options.free_space.stop_short_m},
@@ -537,6 +540,11 @@ Status ScanRun::Views(int it, bool* any_views) {
     const PlanViewsOptions view_options{
         .target_gsd_m_per_px = options_.target_gsd_m_per_px,
         .roi = options_.roi,
+        // Views may lie where the drone may fly, not only over the ROI: the
+        // outer faces of the castle's towers and walls, 5 to 9 m inside its
+        // ROI, are seen at the 2 cm distance (11 m) from outside it. On the
+        // castle's iteration 3 this took coverage from 93.5 % to 95.7 %.
+        .view_region = space->region.roi,
         .home = hover_,
         .cones = {.clearance_m = options_.clearance_m},
         .selection = {

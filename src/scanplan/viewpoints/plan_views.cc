@@ -120,6 +120,7 @@ StatusOr<PlanViewsResult> PlanViews(const std::variant<TriangleMesh, PointCloud>
                      FindDeficientSurface(mesh, observed, o.deficiency, caster.get()));
     targets = TargetsFromDeficiency(deficiency);
     result.totals = deficiency.totals;
+    result.uncovered = deficiency.uncovered;
   }
   // Only the surface inside the ROI is planned for: the preview mesh of a
   // survey reaches well beyond it, and a target outside it could only be
@@ -162,9 +163,12 @@ StatusOr<PlanViewsResult> PlanViews(const std::variant<TriangleMesh, PointCloud>
     }
     view_targets.push_back(std::move(target));
   }
+  // The cones test the look-at against the same polygon (the targets are
+  // already cut to the ROI).
   CameraConeStats cone_stats;
+  const Polygon2d& view_region = o.view_region.vertices.empty() ? o.roi : o.view_region;
   ASSIGN_OR_RETURN(std::vector<CandidateView> candidates,
-                   CameraCones(view_targets, camera, *caster, o.roi, o.cones, &cone_stats));
+                   CameraCones(view_targets, camera, *caster, view_region, o.cones, &cone_stats));
   if (flyable) {
     std::vector<char> keep(candidates.size());
     const int64_t n = static_cast<int64_t>(candidates.size());
@@ -199,6 +203,9 @@ StatusOr<PlanViewsResult> PlanViews(const std::variant<TriangleMesh, PointCloud>
     classes[std::string(SurfaceClassName(static_cast<SurfaceClass>(c)))] = {
         {"triangles", result.totals[c].triangles}, {"area_m2", result.totals[c].area_m2}};
   }
+  // Of the deficient surface, what only the multi-view test flagged.
+  classes["deficient_uncovered"] = {{"triangles", result.uncovered.triangles},
+                                    {"area_m2", result.uncovered.area_m2}};
   ordered_json cluster_json = ordered_json::array();
   for (size_t i = 0; i < clusters.clusters.size(); ++i) {
     const Cluster& c = clusters.clusters[i];
@@ -228,7 +235,9 @@ StatusOr<PlanViewsResult> PlanViews(const std::variant<TriangleMesh, PointCloud>
                           .cluster = v.target});
   }
   plan.report = {
-      {"target", o.target_all ? "all" : "deficient"},
+      {"target", o.target_all                    ? "all"
+                 : o.deficiency.require_covered ? "uncovered"
+                                                : "deficient"},
       {"method", o.selection.method == ViewSelectionMethod::kThesis ? "thesis" : "coverage"},
       {"distance_m", camera.DistanceForGsd(o.target_gsd_m_per_px)},
       {"surface", classes},

@@ -42,9 +42,13 @@ struct PlanViewsOptions {
   // Every triangle (or point) is a target, not only the deficient ones.
   bool target_all = false;
   // Only targets whose x, y lie in this polygon are planned for (the others
-  // are counted as outside the ROI); candidates must lie in it too. Empty =
-  // no limit.
+  // are counted as outside the ROI). Empty = no limit.
   Polygon2d roi;
+  // Where candidate camera positions may lie (x, y). Empty = inside `roi`.
+  // The scan loop passes its flight region, the ROI grown by a margin: the
+  // outer face of a wall near the ROI's edge is seen from outside it, at
+  // the target GSD's distance.
+  Polygon2d view_region;
   // Take-off point, kept in the plan; for point clouds also the side the
   // normals face.
   std::optional<Eigen::Vector3d> home;
@@ -76,6 +80,9 @@ struct PlanViewsResult {
   // chosen cameras in white.
   PointCloud inspection;
   std::array<DeficiencyResult::ClassTotal, 3> totals{};  // indexed by SurfaceClass
+  // The deficient triangles only the multi-view test flagged
+  // (DeficiencyOptions::require_covered; part of totals[kDeficient]).
+  DeficiencyResult::ClassTotal uncovered;
   int num_targets = 0;                                   // planned for (inside the ROI)
   double outside_roi_area_m2 = 0.0;
   int num_clusters = 0;

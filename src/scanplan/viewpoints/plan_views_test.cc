@@ -72,6 +72,36 @@ TEST(PlanViewsTest, OnlyFlyableCandidatesAreChosen) {
   EXPECT_LT(flyable.selection.covered_area_m2, all.selection.covered_area_m2);
 }
 
+TEST(PlanViewsTest, TheViewRegionLetsViewsLeaveTheRoi) {
+  // The ROI ends 2 m from the box's sides: a side seen from inside it is
+  // seen at 69 degrees or more from its normal (2 m across at 5.54 m),
+  // beyond the cones' practical angle, so only the top gets views. A view
+  // region 10 m out lets the sides be seen from outside the ROI; targets
+  // are still only those inside the ROI (all of the box).
+  PlanViewsOptions options{.target_gsd_m_per_px = 0.01,
+                           .target_all = true,
+                           .roi = Polygon2d::Rectangle(-2, -2, 12, 12)};
+  const PlanViewsResult roi_only = PlanViews(Box(), {}, TestCamera(), options).value();
+  options.view_region = Polygon2d::Rectangle(-10, -10, 20, 20);
+  const PlanViewsResult region = PlanViews(Box(), {}, TestCamera(), options).value();
+  EXPECT_EQ(region.num_targets, roi_only.num_targets);
+  EXPECT_DOUBLE_EQ(region.outside_roi_area_m2, 0.0);
+  auto sides_seen = [](const PlanViewsResult& result, const Polygon2d& polygon) {
+    int sides = 0;
+    for (const PlannedView& view : result.plan.views) {
+      EXPECT_TRUE(Contains(polygon, view.position.head<2>())) << view.position.transpose();
+      if (view.look_at.z() < 10.0 - 1e-6) ++sides;
+    }
+    return sides;
+  };
+  ASSERT_FALSE(roi_only.plan.views.empty());
+  EXPECT_EQ(sides_seen(roi_only, Polygon2d::Rectangle(-2, -2, 12, 12)), 0);
+  EXPECT_GT(sides_seen(region, options.view_region), 0);
+  EXPECT_LT(region.plan.report["rejected"]["roi"].get<int>(),
+            roi_only.plan.report["rejected"]["roi"].get<int>());
+  EXPECT_GT(region.selection.covered_area_m2, roi_only.selection.covered_area_m2);
+}
+
 TEST(PlanViewsTest, PointCloudNeedsFullCoverage) {
   PointCloud cloud;
   cloud.positions = {Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(1, 0, 0), Eigen::Vector3d(0, 1, 0)};
