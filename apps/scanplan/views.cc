@@ -162,9 +162,8 @@ Status Run(const ViewsArgs& args) {
           "({:.1f} m^2), {} clusters ({} noise points), {} candidates, {} views chosen ({:.0f} % "
           "of {:.1f} m^2 seen twice) -> {} |{} | total {:.2f}s",
           deficient.triangles, deficient.area_m2, result.uncovered.area_m2,
-          result.outside_roi_area_m2, textureless.triangles,
-          textureless.area_m2, result.num_clusters, result.num_noise, result.num_candidates,
-          selection.chosen.size(),
+          result.outside_roi_area_m2, textureless.triangles, textureless.area_m2,
+          result.num_clusters, result.num_noise, result.num_candidates, selection.chosen.size(),
           selection.total_area_m2 > 0 ? 100.0 * selection.covered_area_m2 / selection.total_area_m2
                                       : 0.0,
           selection.total_area_m2, out.string(), stages, total_s)

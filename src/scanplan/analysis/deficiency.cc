@@ -247,14 +247,14 @@ Status DeficiencyOptions::Check() const {
         fmt::format("DeficiencyOptions::min_good_views = {} must be >= 1", min_good_views));
   }
   if (!std::isfinite(covered_gsd_tolerance) || !(covered_gsd_tolerance >= 1.0)) {
-    return InvalidArgumentError(fmt::format(
-        "DeficiencyOptions::covered_gsd_tolerance = {} must be finite and >= 1",
-        covered_gsd_tolerance));
+    return InvalidArgumentError(
+        fmt::format("DeficiencyOptions::covered_gsd_tolerance = {} must be finite and >= 1",
+                    covered_gsd_tolerance));
   }
   if (!(min_triangulation_angle_deg >= 0.0 && min_triangulation_angle_deg <= 90.0)) {
-    return InvalidArgumentError(
-        fmt::format("DeficiencyOptions::min_triangulation_angle_deg = {} must be in [0, 90] degrees",
-                    min_triangulation_angle_deg));
+    return InvalidArgumentError(fmt::format(
+        "DeficiencyOptions::min_triangulation_angle_deg = {} must be in [0, 90] degrees",
+        min_triangulation_angle_deg));
   }
   return OkStatus();
 }

@@ -235,7 +235,7 @@ StatusOr<PlanViewsResult> PlanViews(const std::variant<TriangleMesh, PointCloud>
                           .cluster = v.target});
   }
   plan.report = {
-      {"target", o.target_all                    ? "all"
+      {"target", o.target_all                   ? "all"
                  : o.deficiency.require_covered ? "uncovered"
                                                 : "deficient"},
       {"method", o.selection.method == ViewSelectionMethod::kThesis ? "thesis" : "coverage"},

@@ -83,7 +83,7 @@ struct PlanViewsResult {
   // The deficient triangles only the multi-view test flagged
   // (DeficiencyOptions::require_covered; part of totals[kDeficient]).
   DeficiencyResult::ClassTotal uncovered;
-  int num_targets = 0;                                   // planned for (inside the ROI)
+  int num_targets = 0;  // planned for (inside the ROI)
   double outside_roi_area_m2 = 0.0;
   int num_clusters = 0;
   int num_noise = 0;

@@ -78,9 +78,8 @@ TEST(PlanViewsTest, TheViewRegionLetsViewsLeaveTheRoi) {
   // beyond the cones' practical angle, so only the top gets views. A view
   // region 10 m out lets the sides be seen from outside the ROI; targets
   // are still only those inside the ROI (all of the box).
-  PlanViewsOptions options{.target_gsd_m_per_px = 0.01,
-                           .target_all = true,
-                           .roi = Polygon2d::Rectangle(-2, -2, 12, 12)};
+  PlanViewsOptions options{
+      .target_gsd_m_per_px = 0.01, .target_all = true, .roi = Polygon2d::Rectangle(-2, -2, 12, 12)};
   const PlanViewsResult roi_only = PlanViews(Box(), {}, TestCamera(), options).value();
   options.view_region = Polygon2d::Rectangle(-10, -10, 20, 20);
   const PlanViewsResult region = PlanViews(Box(), {}, TestCamera(), options).value();
