@@ -268,7 +268,13 @@ Status WriteScanReport(const ScanOptions& options, const ScanResult& result, con
           "so these are its photos' poses, but they were not rendered or reconstructed.\n\n"
           "| photos | covered % | min clearance (m) |\n|---:|---:|---:|\n";
       const ScanResult::BaselinePoint* enough = nullptr;
+      const ScanResult::BaselinePoint* previous = nullptr;
       for (const ScanResult::BaselinePoint& p : result.baseline_qgc_sweep) {
+        // Rings come in whole numbers: a larger budget can give the same
+        // pattern (the boat: 3 and 4 times both give 500 photos); it is
+        // listed once.
+        if (previous != nullptr && previous->photos == p.photos) continue;
+        previous = &p;
         md += fmt::format("| {} | {} | {:.2f} |\n", p.photos, Percent(p.covered_of_coverable),
                           p.min_clearance_m);
         if (enough == nullptr && p.covered_of_coverable >= final_it.covered_of_coverable) {
