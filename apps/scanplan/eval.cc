@@ -25,6 +25,7 @@
 #include "scanplan/geometry/mesh_stats.h"
 #include "scanplan/io/colmap_model.h"
 #include "scanplan/io/mesh_io.h"
+#include "scanplan/pipeline/scan_loop.h"
 #include "scanplan/util/timer.h"
 
 namespace scanplan::cli {
@@ -62,6 +63,8 @@ struct CoverageArgs {
   int directions = CoverageOptions{}.num_coverable_directions;
   uint64_t seed = 1;
   std::string labels;
+  std::string roi;
+  std::string reach_from;
   bool json = false;
 };
 
@@ -106,9 +109,33 @@ Status RunCoverage(const CoverageArgs& args) {
         args.cameras));
   }
   ASSIGN_OR_RETURN(const std::vector<CoverageView> views, CoverageViewsFromModel(*model));
+  // The scan loop's figure: the part in the ROI, occluded by the whole
+  // scene, coverable from positions a flight from --reach-from reaches.
+  ScanOptions scan;
+  if (!args.roi.empty()) {
+    ASSIGN_OR_RETURN(scan.roi, ParseRoi(args.roi, "--roi"));
+  }
+  if (!args.reach_from.empty()) {
+    if (args.roi.empty()) {
+      return InvalidArgumentError(
+          "--reach-from needs --roi: the flights' region is the ROI grown by the scan's margin");
+    }
+    ASSIGN_OR_RETURN(scan.home, ParseVector3(args.reach_from, "--reach-from"));
+    scan.clearance_m = args.clearance_m;
+  }
+  ASSIGN_OR_RETURN(const std::unique_ptr<RayCaster> caster, RayCaster::Build(scene));
+  const TriangleMesh measured = args.roi.empty() ? scene : ScanTruthInRoi(scene, scan.roi);
+  std::optional<FlightZone> reach;
+  if (!args.reach_from.empty()) {
+    StatusOr<FlightZone> zone = ScanTruthZone(scan, scene, *caster);
+    if (!zone.ok()) return zone.status().WithContext("--reach-from");
+    reach.emplace(std::move(zone).value());
+  }
   const double read_s = timer.ElapsedSeconds();
   const Timer compute_timer;
-  ASSIGN_OR_RETURN(const CoverageResult result, ComputeCoverage(scene, views, options));
+  ASSIGN_OR_RETURN(const CoverageResult result,
+                   ComputeCoverage(measured, *caster, views, options,
+                                   reach ? ScanReachableTest(*reach) : CandidatePositionTest()));
   const double compute_s = compute_timer.ElapsedSeconds();
 
   if (!args.labels.empty()) {
@@ -179,6 +206,13 @@ Command AddEvalCoverage(CLI::App& eval) {
   sub->add_option("--labels", args->labels,
                   "Write the samples as a PLY point cloud coloured by class (grey uncoverable, "
                   "red unseen, yellow seen, green covered)");
+  sub->add_option("--roi", args->roi,
+                  "Measure only the triangles whose centroid lies in this ROI (occluded by the "
+                  "whole scene), as scanplan scan does: x1,y1;x2,y2;... | rect:... | @file");
+  sub->add_option("--reach-from", args->reach_from,
+                  "Take-off point x,y,z: a coverable sample needs a candidate position a flight "
+                  "from there reaches with --clearance, inside the ROI grown by 2 clearances + "
+                  "5 m (scanplan scan's figure; needs --roi)");
   sub->add_flag("--json", args->json, "Print JSON instead of the summary line");
   return {.name = "eval coverage", .app = sub, .run = [args] { return RunCoverage(*args); }};
 }

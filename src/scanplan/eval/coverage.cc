@@ -61,7 +61,8 @@ StatusOr<std::vector<PreparedView>> PrepareViews(std::span<const CoverageView> v
 // closest-point query, which costs more.
 bool CoverableByTest(const SurfaceSample& sample, const Eigen::Vector3d& lifted,
                      std::span<const Eigen::Vector3d> cap_about_z, double distance_m,
-                     double floor_z, double clearance_m, const RayCaster& caster) {
+                     double floor_z, double clearance_m, const RayCaster& caster,
+                     const CandidatePositionTest& allowed) {
   const Eigen::Quaterniond z_to_normal =
       Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitZ(), sample.normal);
   for (const Eigen::Vector3d& direction_about_z : cap_about_z) {
@@ -70,6 +71,7 @@ bool CoverableByTest(const SurfaceSample& sample, const Eigen::Vector3d& lifted,
     if (!(position.z() >= floor_z)) continue;
     if (!caster.SegmentClear(position, lifted)) continue;
     if (clearance_m > 0.0 && caster.ClosestPoint(position, clearance_m).found) continue;
+    if (allowed && !allowed(position)) continue;
     return true;
   }
   return false;
@@ -175,7 +177,8 @@ StatusOr<CoverageResult> ComputeCoverage(const TriangleMesh& mesh,
 
 StatusOr<CoverageResult> ComputeCoverage(const TriangleMesh& mesh, const RayCaster& caster,
                                          std::span<const CoverageView> views,
-                                         const CoverageOptions& options) {
+                                         const CoverageOptions& options,
+                                         const CandidatePositionTest& allowed) {
   RETURN_IF_ERROR(options.Check());
   RETURN_IF_ERROR(mesh.Validate());
   const double total_area = mesh.SurfaceArea();
@@ -274,7 +277,7 @@ StatusOr<CoverageResult> ComputeCoverage(const TriangleMesh& mesh, const RayCast
       } else if (!directions.empty()) {
         result.labels[i] = CoverageLabel::kSeen;
       } else if (CoverableByTest(sample, lifted, cap, coverable_distance, floor_z,
-                                 options.clearance_m, caster)) {
+                                 options.clearance_m, caster, allowed)) {
         result.labels[i] = CoverageLabel::kUnseen;
       } else {
         result.labels[i] = CoverageLabel::kUncoverable;
@@ -282,7 +285,7 @@ StatusOr<CoverageResult> ComputeCoverage(const TriangleMesh& mesh, const RayCast
       // A seen sample that the test would reject still counts as coverable:
       // the view proves it (counted below, only for the seen ones).
       if (!directions.empty() && !CoverableByTest(sample, lifted, cap, coverable_distance, floor_z,
-                                                  options.clearance_m, caster)) {
+                                                  options.clearance_m, caster, allowed)) {
         coverable_only_by_views[i] = 1;
       }
     }

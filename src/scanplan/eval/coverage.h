@@ -31,8 +31,10 @@
 //                       geometry/fibonacci.h), one whose camera position at
 //                       the target-GSD distance (camera.DistanceForGsd)
 //                       keeps clearance_m from the mesh (ClosestPoint), is
-//                       at or above the allowed height, and has a clear line
-//                       of sight to the lifted sample. A sample that a given
+//                       at or above the allowed height, has a clear line
+//                       of sight to the lifted sample, and passes the
+//                       caller's `allowed` test when given (the scan loop:
+//                       a flight from home reaches it). A sample that a given
 //                       view SEES is coverable too (that view proves it), so
 //                       covered and seen samples are always coverable.
 //
@@ -61,6 +63,7 @@
 
 #include <Eigen/Core>
 #include <cstdint>
+#include <functional>
 #include <limits>
 #include <span>
 #include <vector>
@@ -117,7 +120,6 @@ struct CoverageOptions {
   // 0 = the distance that gives target_gsd_m_per_px with the first view's
   // camera (Camera::DistanceForGsd). >= 0, finite.
   double coverable_distance_m = 0.0;
-
   // OK, or INVALID_ARGUMENT naming "CoverageOptions::field = value" and the
   // rule it breaks.
   Status Check() const;
@@ -192,9 +194,19 @@ StatusOr<std::vector<CoverageView>> CoverageViewsFromMission(const Mission& miss
 // Errors (INVALID_ARGUMENT): options.Check(); a mesh without triangles or
 // area ("mesh has no surface to sample"); no views ("no views"); a view with
 // an invalid camera or a non-finite pose ("view 3: ...").
+//
+// `allowed`, when given, is a further COVERABLE test of a candidate
+// position, tested last. The scan loop passes "a flight from home reaches
+// it" (FlightZone::ReachableCellFor on the ground truth, keeping the
+// clearance): a surface that only positions no safe flight gets to could
+// see (the temple's rooms behind a 3 m arch, with 2 m clearance) is not
+// coverable. Called from several OpenMP threads: thread-safe and
+// deterministic.
+using CandidatePositionTest = std::function<bool(const Eigen::Vector3d& position_in_enu)>;
 StatusOr<CoverageResult> ComputeCoverage(const TriangleMesh& mesh, const RayCaster& caster,
                                          std::span<const CoverageView> views,
-                                         const CoverageOptions& options);
+                                         const CoverageOptions& options,
+                                         const CandidatePositionTest& allowed = {});
 
 // As above, building the ray caster from `mesh` first (its errors are
 // returned as they are).

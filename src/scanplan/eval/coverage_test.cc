@@ -272,6 +272,37 @@ TEST(CoverageTest, ClearanceAndMinHeight) {
   EXPECT_EQ(far.num_coverable, 100);
 }
 
+// Candidates must pass the caller's test: here only x <= 0. The cube's
+// faces facing -x, +-y, +z keep candidates there (cap directions within 60
+// degrees of their normal, at 5.54 m), the +x face has none (its cap points
+// all have x >= 0.5 + 5.54 cos 60 > 0), and a view proves the face it sees.
+TEST(CoverageTest, AllowedPositionLimitsTheCandidates) {
+  const CoverageResult open = Compute(Cube(), {ViewOfPlusX(0.0)});
+  // Bottom: below the lowest vertex; the other five faces are coverable.
+  EXPECT_EQ(open.num_coverable, 500);
+  const CandidatePositionTest west_only = [](const Eigen::Vector3d& p) { return p.x() <= 0.0; };
+  const TriangleMesh cube = Cube();
+  const std::unique_ptr<RayCaster> caster = RayCaster::Build(cube).value();
+  const std::vector<CoverageView> near_view = {ViewOfPlusX(0.0)};
+  StatusOr<CoverageResult> west =
+      ComputeCoverage(cube, *caster, near_view, TestOptions(), west_only);
+  ASSERT_TRUE(west.ok()) << west.status().ToString();
+  EXPECT_EQ(CountFace(*west, Eigen::Vector3d::UnitX()).uncoverable, 0);  // the view proves it
+  EXPECT_EQ(west->num_coverable_only_by_views, 100);
+  EXPECT_EQ(CountFace(*west, -Eigen::Vector3d::UnitX()).unseen, 100);
+  EXPECT_EQ(west->num_coverable, 500);
+  // With a view 1 km away (it sees nothing at 1 cm), the +x face is
+  // uncoverable.
+  const std::vector<CoverageView> far_view = {
+      {.camera = TestCamera(),
+       .cam_from_world = CamFromWorldFromYawPitch(Eigen::Vector3d(1000, 0, 0), 270.0, 0.0)}};
+  west = ComputeCoverage(cube, *caster, far_view, TestOptions(), west_only);
+  ASSERT_TRUE(west.ok()) << west.status().ToString();
+  EXPECT_EQ(west->num_seen, 0);
+  EXPECT_EQ(CountFace(*west, Eigen::Vector3d::UnitX()).uncoverable, 100);
+  EXPECT_EQ(west->num_coverable, 400);
+}
+
 TEST(CoverageTest, SameResultForAnyThreadCount) {
   TriangleMesh scene = Cube();
   scene.Append(MakeBox(Eigen::Vector3d(2.5, -0.3, -0.5), Eigen::Vector3d(2.7, 0.3, 0.5)));

@@ -60,7 +60,7 @@ ordered_json Fingerprint(const ScanOptions& options) {
       {"method", options.method},
       {"max_flight_time_s", options.max_flight_time_s},
       {"coverage_spacing_m", options.coverage_spacing_m},
-      {"coverage_of", "ground truth inside the ROI"},
+      {"coverage_of", "ground truth inside the ROI, coverable from positions a flight reaches"},
       // Where a view may be (not an option): inside the flight region, the
       // ROI grown by the planner's margin.
       {"views", {{"positions", "flight region"}}},
@@ -166,6 +166,17 @@ Status AppendPoses(const ColmapModel& flight, ColmapModel& all) {
 
 // The flight region: the ROI's bounding rectangle grown to hold home, plus a
 // margin for legs around the scene's edge.
+// The flights' ceiling, ENU metres.
+constexpr double kFlightCeilingM = 120.0;
+
+// Where the drone waits over home before and after each flight.
+Eigen::Vector3d ScanHover(const ScanOptions& options) {
+  return options.home + Eigen::Vector3d(0, 0, options.clearance_m + 1.0);
+}
+
+// How far the flight region reaches past the ROI: two clearances and 5 m.
+double FlightMargin(const ScanOptions& options) { return 2.0 * options.clearance_m + 5.0; }
+
 Polygon2d FlightRoi(const Polygon2d& roi, const Eigen::Vector3d& home, double margin_m) {
   Eigen::AlignedBox2d box;
   for (const Eigen::Vector2d& v : roi.vertices) box.extend(v);
@@ -203,6 +214,20 @@ CoverageOptions ScanCoverageOptions(const ScanOptions& options) {
                                                                options.coverage_spacing_m),
                                       .seed = options.seed},
                          .clearance_m = options.clearance_m};
+}
+
+StatusOr<FlightZone> ScanTruthZone(const ScanOptions& options, const TriangleMesh& scene,
+                                   const RayCaster& caster) {
+  const Eigen::Vector3d hover = ScanHover(options);
+  const FlightRegion region{.roi = FlightRoi(options.roi, hover, FlightMargin(options)),
+                            .z_min_m = std::min(scene.BoundingBox().min().z(), options.home.z()),
+                            .z_max_m = kFlightCeilingM};
+  return FlightZone::Build(caster, region, hover,
+                           FlightZoneOptions{.clearance_m = options.clearance_m});
+}
+
+CandidatePositionTest ScanReachableTest(const FlightZone& zone) {
+  return [&zone](const Eigen::Vector3d& p) { return zone.ReachableCellFor(p).has_value(); };
 }
 
 Status ScanOptions::Check() const {
@@ -375,7 +400,7 @@ class ScanRun {
         work_(std::move(work)),
         renderer_(renderer),
         thesis_(options.method == "thesis"),
-        hover_(options.home + Eigen::Vector3d(0, 0, options.clearance_m + 1.0)),
+        hover_(ScanHover(options)),
         truth_in_roi_(ScanTruthInRoi(renderer.scene(), options.roi)),
         survey_height_m_(survey_height_m) {}
 
@@ -429,6 +454,17 @@ class ScanRun {
   const Eigen::Vector3d hover_;
   const TriangleMesh truth_in_roi_;  // what coverage and completeness measure
   const double survey_height_m_;     // ENU z of the survey's flight lines
+  // The coverable test's reach on the ground truth (ScanTruthZone), built
+  // on first use.
+  std::optional<FlightZone> truth_zone_;
+  StatusOr<CandidatePositionTest> Reachable() {
+    if (!truth_zone_) {
+      ASSIGN_OR_RETURN(FlightZone zone,
+                       ScanTruthZone(options_, renderer_.scene(), renderer_.ray_caster()));
+      truth_zone_.emplace(std::move(zone));
+    }
+    return ScanReachableTest(*truth_zone_);
+  }
   ScanResult result_;
   ordered_json step_times_;  // times.json: "NN/step" -> seconds
   ColmapModel all_poses_;
@@ -486,10 +522,10 @@ StatusOr<std::unique_ptr<ScanRun::PlanningSpace>> ScanRun::BuildPlanningSpace(in
   ASSIGN_OR_RETURN(space->caster, RayCaster::Build(space->preview));
   ASSIGN_OR_RETURN(space->model, ReadColmapModel(previous / "sparse"));
   space->region =
-      FlightRegion{.roi = FlightRoi(options_.roi, hover_, 2.0 * options_.clearance_m + 5.0),
+      FlightRegion{.roi = FlightRoi(options_.roi, hover_, FlightMargin(options_)),
                    // Planning knows only the preview, not the ground truth.
                    .z_min_m = std::min(space->preview.BoundingBox().min().z(), options_.home.z()),
-                   .z_max_m = 120.0};
+                   .z_max_m = kFlightCeilingM};
   // Where the drone may go: space the photos saw through (recon/
   // ray_free_space.h: a wall the preview mesh lacks still blocked every line
   // of sight), the survey's altitude and above (the survey's own
@@ -619,9 +655,10 @@ Status ScanRun::Evaluate(int it, const fs::path& dir, const ColmapModel& poses) 
   if (!done) {
     const CoverageOptions coverage_options = ScanCoverageOptions(options_);
     ASSIGN_OR_RETURN(const std::vector<CoverageView> views, CoverageViewsFromModel(poses));
+    ASSIGN_OR_RETURN(const CandidatePositionTest reachable, Reachable());
     ASSIGN_OR_RETURN(
         const CoverageResult coverage,
-        ComputeCoverage(truth_in_roi_, renderer_.ray_caster(), views, coverage_options));
+        ComputeCoverage(truth_in_roi_, renderer_.ray_caster(), views, coverage_options, reachable));
     ordered_json json = CoverageJson(coverage, coverage_options);
     json["views"] = views.size();
     RETURN_IF_ERROR(WriteFileAtomically(path, json.dump(2) + "\n"));
@@ -865,9 +902,10 @@ Status ScanRun::BaselineQgcSweep(const fs::path& dir, const ColmapModel& survey_
       ASSIGN_OR_RETURN(const std::vector<CoverageView> ring_views,
                        CoverageViewsFromMission(rings, options_.camera));
       views.insert(views.end(), ring_views.begin(), ring_views.end());
-      ASSIGN_OR_RETURN(
-          const CoverageResult coverage,
-          ComputeCoverage(truth_in_roi_, renderer_.ray_caster(), views, coverage_options));
+      ASSIGN_OR_RETURN(const CandidatePositionTest reachable, Reachable());
+      ASSIGN_OR_RETURN(const CoverageResult coverage,
+                       ComputeCoverage(truth_in_roi_, renderer_.ray_caster(), views,
+                                       coverage_options, reachable));
       ASSIGN_OR_RETURN(const FlightCheckResult check,
                        CheckFlight(rings, renderer_.ray_caster(),
                                    FlightCheckOptions{.drone_radius_m = 0.5, .margin_m = 0.5}));

@@ -49,9 +49,11 @@
 #include <vector>
 
 #include "scanplan/eval/coverage.h"
+#include "scanplan/flight/flight_zone.h"
 #include "scanplan/geometry/camera.h"
 #include "scanplan/geometry/mesh.h"
 #include "scanplan/geometry/polygon.h"
+#include "scanplan/geometry/raycaster.h"
 #include "scanplan/mission/survey.h"
 #include "scanplan/recon/ray_free_space.h"
 #include "scanplan/recon/reconstruct.h"
@@ -186,6 +188,19 @@ std::filesystem::path ScanIterationDir(const std::filesystem::path& work_dir, in
 // spacing and seed): the loop's eval.json and the report's figures use
 // these, so the two agree.
 CoverageOptions ScanCoverageOptions(const ScanOptions& options);
+
+// Where a viewpoint counts for the coverable test (ComputeCoverage's
+// `allowed`): the flight zone on the ground truth (the whole scene and its
+// caster, which must outlive the zone; the
+// loop's flight region and clearance, from the hover point over home), so
+// a surface only unreachable positions could see (the temple's rooms
+// behind a 3 m arch, with 2 m clearance) is not coverable. Errors:
+// FlightZone::Build's.
+StatusOr<FlightZone> ScanTruthZone(const ScanOptions& options, const TriangleMesh& scene,
+                                   const RayCaster& caster);
+// The zone's test: a view there connects to home (ReachableCellFor). The
+// zone must outlive the test.
+CandidatePositionTest ScanReachableTest(const FlightZone& zone);
 
 // The part of the ground truth that is scanned: the triangles whose centroid
 // (x, y) lies inside options.roi (all vertices kept). Coverage and

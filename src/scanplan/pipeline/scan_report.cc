@@ -43,11 +43,13 @@ Eigen::AlignedBox3d SceneBox(const TriangleMesh& scene, const Polygon2d& roi) {
 // Coverage of `part` (the ground truth in the ROI) by the photos of
 // `poses`, occluded by the whole scene.
 StatusOr<CoverageResult> CoverageOf(const ScanOptions& options, const TriangleMesh& part,
-                                    const Renderer& renderer, const fs::path& poses) {
+                                    const Renderer& renderer, const FlightZone& reach,
+                                    const fs::path& poses) {
   ASSIGN_OR_RETURN(const ColmapModel model, ReadColmapModel(poses));
   ASSIGN_OR_RETURN(const std::vector<CoverageView> views, CoverageViewsFromModel(model));
   const CoverageOptions coverage_options = ScanCoverageOptions(options);
-  return ComputeCoverage(part, renderer.ray_caster(), views, coverage_options);
+  return ComputeCoverage(part, renderer.ray_caster(), views, coverage_options,
+                         ScanReachableTest(reach));
 }
 
 Status WriteFigure(const Image& image, const fs::path& path) {
@@ -91,22 +93,24 @@ Status WriteScanReport(const ScanOptions& options, const ScanResult& result, con
   const TriangleMesh part = ScanTruthInRoi(scene, options.roi);
   const Eigen::AlignedBox3d box = SceneBox(scene, options.roi);
   const int last = result.per_iteration.back().iteration;
+  ASSIGN_OR_RETURN(const FlightZone reach, ScanTruthZone(options, scene, renderer.ray_caster()));
 
   // ---- Coverage figures: after the survey, and after the last iteration.
   FigureViewOptions se{.azimuth_deg = 135.0, .elevation_deg = 35.0};
   FigureViewOptions nw{.azimuth_deg = 315.0, .elevation_deg = 35.0};
   FigureViewOptions top{.azimuth_deg = 0.0, .elevation_deg = 90.0};
   {
-    ASSIGN_OR_RETURN(const CoverageResult survey,
-                     CoverageOf(options, part, renderer, ScanIterationDir(work, 0) / "poses"));
+    ASSIGN_OR_RETURN(const CoverageResult survey, CoverageOf(options, part, renderer, reach,
+                                                             ScanIterationDir(work, 0) / "poses"));
     RETURN_IF_ERROR(CoverageFigures(
         survey, box,
         fmt::format("after the survey: {} photos", result.per_iteration[0].total_photos), figures,
         {{"coverage_survey.png", se}}, part));
   }
   if (last > 0) {
-    ASSIGN_OR_RETURN(const CoverageResult final_coverage,
-                     CoverageOf(options, part, renderer, ScanIterationDir(work, last) / "poses"));
+    ASSIGN_OR_RETURN(
+        const CoverageResult final_coverage,
+        CoverageOf(options, part, renderer, reach, ScanIterationDir(work, last) / "poses"));
     RETURN_IF_ERROR(CoverageFigures(final_coverage, box,
                                     fmt::format("after iteration {}: {} photos", last,
                                                 result.per_iteration.back().total_photos),
