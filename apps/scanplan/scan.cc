@@ -33,6 +33,7 @@ struct ScanArgs {
   double clearance_m = ScanOptions{}.clearance_m;
   int max_iterations = ScanOptions{}.max_iterations;
   std::string method = "default";
+  std::string targets = "deficient";
   double max_flight_time_s = ScanOptions{}.max_flight_time_s;
   double target_coverage = ScanOptions{}.target_coverage;
   double min_coverage_gain = ScanOptions{}.min_coverage_gain;
@@ -98,6 +99,7 @@ Status Run(const ScanArgs& args) {
   options.clearance_m = args.clearance_m;
   options.max_iterations = args.max_iterations;
   options.method = args.method;
+  options.uncovered_targets = args.targets == "uncovered";
   options.max_flight_time_s = args.max_flight_time_s;
   options.target_coverage = args.target_coverage;
   options.min_coverage_gain = args.min_coverage_gain;
@@ -180,6 +182,11 @@ Command RegisterScan(CLI::App& app) {
       ->capture_default_str();
   sub->add_option("--method", args->method, "default or thesis")
       ->check(CLI::IsMember({"default", "thesis"}))
+      ->capture_default_str();
+  sub->add_option("--targets", args->targets,
+                  "deficient (the preview's large triangles) or uncovered (also its small ones "
+                  "the photos so far do not cover: more photos, more coverage)")
+      ->check(CLI::IsMember({"deficient", "uncovered"}))
       ->capture_default_str();
   sub->add_option("--max-flight-time-s", args->max_flight_time_s, "Battery: longest flight, s")
       ->capture_default_str();

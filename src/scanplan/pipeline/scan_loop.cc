@@ -63,7 +63,9 @@ ordered_json Fingerprint(const ScanOptions& options) {
       {"coverage_of", "ground truth inside the ROI, coverable from positions a flight reaches"},
       // Where a view may be (not an option): inside the flight region, the
       // ROI grown by the planner's margin.
-      {"views", {{"positions", "flight region"}}},
+      {"views", options.uncovered_targets ? ordered_json{{"positions", "flight region"},
+                                                         {"targets", "large or not covered"}}
+                                          : ordered_json{{"positions", "flight region"}}},
       {"free_space",
        {{"resolution_m", options.free_space.resolution_m},
         {"stop_short_m", options.free_space.stop_short_m},
@@ -232,6 +234,11 @@ CandidatePositionTest ScanReachableTest(const FlightZone& zone) {
 
 Status ScanOptions::Check() const {
   if (scene.empty()) return InvalidArgumentError("ScanOptions::scene is empty: name a scene mesh");
+  if (uncovered_targets && method == "thesis") {
+    return InvalidArgumentError(
+        "ScanOptions::uncovered_targets needs method \"default\": the thesis targets large "
+        "triangles only (--targets uncovered with --method thesis)");
+  }
   RETURN_IF_ERROR(camera.Validate().WithContext("ScanOptions::camera"));
   RETURN_IF_ERROR(survey.Check());
   if (!(target_gsd_m_per_px > 0.0)) {
@@ -459,9 +466,13 @@ class ScanRun {
   std::optional<FlightZone> truth_zone_;
   StatusOr<CandidatePositionTest> Reachable() {
     if (!truth_zone_) {
-      ASSIGN_OR_RETURN(FlightZone zone,
-                       ScanTruthZone(options_, renderer_.scene(), renderer_.ray_caster()));
-      truth_zone_.emplace(std::move(zone));
+      StatusOr<FlightZone> zone =
+          ScanTruthZone(options_, renderer_.scene(), renderer_.ray_caster());
+      if (!zone.ok()) {
+        return zone.status().WithContext(
+            "the coverable test's flight zone on the ground truth (home, clearance, region)");
+      }
+      truth_zone_.emplace(std::move(zone).value());
     }
     return ScanReachableTest(*truth_zone_);
   }
@@ -582,6 +593,7 @@ Status ScanRun::Views(int it, bool* any_views) {
         // castle's iteration 3 this took coverage from 93.5 % to 95.7 %.
         .view_region = space->region.roi,
         .home = hover_,
+        .deficiency = {.require_covered = options_.uncovered_targets && !thesis_},
         .cones = {.clearance_m = options_.clearance_m},
         .selection = {
             .method = thesis_ ? ViewSelectionMethod::kThesis : ViewSelectionMethod::kCoverage,
@@ -1004,6 +1016,7 @@ StatusOr<ScanResult> RunScan(const ScanOptions& options, const fs::path& work) {
     ScanOptions thesis = options;
     thesis.method = "thesis";
     thesis.compare_thesis = false;
+    thesis.uncovered_targets = false;  // the thesis targets large triangles only
     thesis.baseline_qgc = false;
     thesis.write_report = false;
     const StatusOr<ScanResult> compared = RunScan(thesis, sub);

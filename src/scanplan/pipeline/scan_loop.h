@@ -80,6 +80,14 @@ struct ScanOptions {
   int max_iterations = 3;
   // "default" or "thesis" (the thesis's choices for views and flights).
   std::string method = "default";
+  // Also target the preview's small triangles the photos so far do not
+  // cover (DeficiencyOptions::require_covered; the default method only).
+  // Measured: the castle's iteration 3 replanned from the same state gave
+  // 96.2 % with 1,835 new photos, against 95.7 % with 284 without it; the
+  // temple's fresh runs gave 83.9 / 92.9 / 95.0 % (94.975) after iterations
+  // 1-3 with 214 / 364 / 466 photos, against 81.7 / 89.9 / 92.8 % with
+  // 110 / 234 / 257 without it.
+  bool uncovered_targets = false;
   // Longest flight one battery allows, s.
   double max_flight_time_s = 1200.0;
   // Stop once this fraction of the coverable surface is covered, (0, 1].

@@ -58,6 +58,11 @@ TEST_F(ScanLoopTest, BadOptionsAreNamed) {
   options = BoxScan(dir_ / "box.ply");
   options.max_iterations = -1;
   EXPECT_THAT(options.Check().message(), HasSubstr("ScanOptions::max_iterations = -1"));
+  options = BoxScan(dir_ / "box.ply");
+  options.uncovered_targets = true;
+  EXPECT_TRUE(options.Check().ok()) << options.Check().ToString();
+  options.method = "thesis";
+  EXPECT_THAT(options.Check().message(), HasSubstr("ScanOptions::uncovered_targets needs method"));
 }
 
 TEST_F(ScanLoopTest, MissingSceneIsNamedAndNothingIsWritten) {

@@ -206,7 +206,9 @@ Status WriteScanReport(const ScanOptions& options, const ScanResult& result, con
   md +=
       "\nCovered: seen by at least two photos at the target GSD, within 60 degrees of the "
       "surface normal, unoccluded, with at least 5 degrees between them (DESIGN.md, \"What is "
-      "measured\"). Single-view: inside one photo's frustum and range. Accuracy: the sparse "
+      "measured\"), as a share of the coverable surface: what a camera at the GSD's distance, "
+      "keeping the clearance, could see from a position a flight from home reaches. "
+      "Single-view: inside one photo's frustum and range. Accuracy: the sparse "
       "points' distance to the ground truth; completeness: ground-truth samples within 10 cm "
       "of the preview mesh.\n\n";
   if (result.baseline_qgc || result.thesis) {
