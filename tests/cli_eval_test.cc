@@ -115,6 +115,50 @@ TEST_F(CliEvalTest, OneCameraCoversNothing) {
   EXPECT_EQ(json["seen_samples"], 100);
 }
 
+// The cube inside a closed 20 m box, one camera 1 km away (it sees
+// nothing at 1 cm). --roi keeps only the cube's +x face (its triangles'
+// centroids are the only ones with x in [0.2, 1]): coverable from inside
+// the box. --reach-from a take-off point outside the box: no flight gets
+// in, so nothing is coverable.
+TEST_F(CliEvalTest, CoverageInTheRoiFromWhereAFlightReaches) {
+  TriangleMesh scene = MakeBox(Eigen::Vector3d(-0.5, -0.5, -0.5), Eigen::Vector3d(0.5, 0.5, 0.5));
+  scene.Append(MakeBox(Eigen::Vector3d(-10, -10, -10), Eigen::Vector3d(10, 10, 10)));
+  const fs::path scene_path = dir_ / "boxed.ply";
+  ASSERT_TRUE(WritePly(scene, scene_path).ok());
+  ColmapModel model;
+  const Camera camera = Camera::FromHorizontalFov(640, 480, 60.0 * kDegToRad);
+  ASSERT_TRUE(model.AddCamera(1, camera).ok());
+  ASSERT_TRUE(model
+                  .AddImage(ColmapImage{.image_id = 1,
+                                        .name = "far.png",
+                                        .camera_id = 1,
+                                        .cam_from_world = CamFromWorldFromYawPitch(
+                                            Eigen::Vector3d(1000, 0, 0), 270.0, 0.0)})
+                  .ok());
+  const fs::path model_path = dir_ / "far";
+  ASSERT_TRUE(WriteColmapModel(model, model_path, ColmapFormat::kText).ok());
+  const std::string base = "eval coverage --json --scene " + scene_path.string() + " --cameras " +
+                           model_path.string() +
+                           " --gsd 0.01 --spacing 0.1 --roi '0.2,-1;1,-1;1,1;0.2,1'";
+  const nlohmann::json inside = Json(RunCli(base));
+  EXPECT_EQ(inside["samples"], 100);
+  EXPECT_EQ(inside["coverable_samples"], 100);
+  EXPECT_EQ(inside["covered_samples"], 0);
+  const nlohmann::json reach = Json(RunCli(base + " --reach-from=-15,0,0"));
+  EXPECT_EQ(reach["samples"], 100);
+  EXPECT_EQ(reach["coverable_samples"], 0);
+  // --reach-from needs --roi; a take-off point too near the box is named.
+  const std::string no_roi = "eval coverage --scene " + scene_path.string() + " --cameras " +
+                             model_path.string() + " --gsd 0.01 --reach-from=-15,0,0";
+  const CliResult missing = RunCli(no_roi);
+  EXPECT_EQ(missing.exit_code, 1);
+  EXPECT_THAT(missing.err, HasSubstr("--reach-from needs --roi"));
+  const CliResult near = RunCli(base + " --reach-from=-11,0,0");
+  EXPECT_EQ(near.exit_code, 1);
+  EXPECT_THAT(near.err, HasSubstr("--reach-from"));
+  EXPECT_THAT(near.err, HasSubstr("closer than FlightZoneOptions::clearance_m"));
+}
+
 TEST_F(CliEvalTest, CoverageBadInput) {
   const fs::path cube = WriteCube();
   const fs::path model = WriteModel("two", {-5.0, 5.0});
