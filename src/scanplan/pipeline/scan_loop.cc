@@ -166,8 +166,6 @@ Status AppendPoses(const ColmapModel& flight, ColmapModel& all) {
   return OkStatus();
 }
 
-// The flight region: the ROI's bounding rectangle grown to hold home, plus a
-// margin for legs around the scene's edge.
 // The flights' ceiling, ENU metres.
 constexpr double kFlightCeilingM = 120.0;
 
@@ -179,6 +177,8 @@ Eigen::Vector3d ScanHover(const ScanOptions& options) {
 // How far the flight region reaches past the ROI: two clearances and 5 m.
 double FlightMargin(const ScanOptions& options) { return 2.0 * options.clearance_m + 5.0; }
 
+// The flight region: the ROI's bounding rectangle grown to hold home, plus a
+// margin for legs around the scene's edge.
 Polygon2d FlightRoi(const Polygon2d& roi, const Eigen::Vector3d& home, double margin_m) {
   Eigen::AlignedBox2d box;
   for (const Eigen::Vector2d& v : roi.vertices) box.extend(v);
