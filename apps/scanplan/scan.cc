@@ -31,6 +31,7 @@ struct ScanArgs {
   double altitude_m = 40.0;
   double gsd_m_per_px = ScanOptions{}.target_gsd_m_per_px;
   double clearance_m = ScanOptions{}.clearance_m;
+  double point_margin_m = ScanOptions{}.point_margin_m;
   int max_iterations = ScanOptions{}.max_iterations;
   std::string method = "default";
   std::string targets = "deficient";
@@ -97,6 +98,7 @@ Status Run(const ScanArgs& args) {
   options.survey.margin_footprints = 0.25;
   options.target_gsd_m_per_px = args.gsd_m_per_px;
   options.clearance_m = args.clearance_m;
+  options.point_margin_m = args.point_margin_m;
   options.max_iterations = args.max_iterations;
   options.method = args.method;
   options.uncovered_targets = args.targets == "uncovered";
@@ -177,6 +179,10 @@ Command RegisterScan(CLI::App& app) {
   sub->add_option("--gsd", args->gsd_m_per_px, "Target GSD on the model, m/px")
       ->capture_default_str();
   sub->add_option("--clearance", args->clearance_m, "Least distance from the model, m")
+      ->capture_default_str();
+  sub->add_option("--point-margin", args->point_margin_m,
+                  "Flights keep the clearance plus this from every model point, m (0: from the "
+                  "preview mesh only)")
       ->capture_default_str();
   sub->add_option("--max-iterations", args->max_iterations, "Iterations after the survey")
       ->capture_default_str();

@@ -54,4 +54,26 @@ TriangleMesh MakeLatLongSphere(const Eigen::Vector3d& center, int num_lat, int n
   return mesh;
 }
 
+TriangleMesh MakeOctahedra(std::span<const Eigen::Vector3d> centres, double inradius) {
+  SCANPLAN_CHECK(std::isfinite(inradius) && inradius > 0) << "inradius " << inradius;
+  // A face's plane x + y + z = a lies a / sqrt 3 from the centre.
+  const double a = inradius * std::sqrt(3.0);
+  const Eigen::Vector3d offsets[6] = {{a, 0, 0},  {-a, 0, 0}, {0, a, 0},
+                                      {0, -a, 0}, {0, 0, a},  {0, 0, -a}};
+  // Counter-clockwise seen from outside: +x, +y, +z is face (0, 2, 4).
+  const Eigen::Vector3i faces[8] = {{0, 2, 4}, {2, 1, 4}, {1, 3, 4}, {3, 0, 4},
+                                    {2, 0, 5}, {1, 2, 5}, {3, 1, 5}, {0, 3, 5}};
+  TriangleMesh mesh;
+  mesh.positions.reserve(6 * centres.size());
+  mesh.triangles.reserve(8 * centres.size());
+  for (size_t i = 0; i < centres.size(); ++i) {
+    const int first = static_cast<int>(6 * i);
+    for (const Eigen::Vector3d& offset : offsets) mesh.positions.push_back(centres[i] + offset);
+    for (const Eigen::Vector3i& face : faces) {
+      mesh.triangles.push_back(face + Eigen::Vector3i::Constant(first));
+    }
+  }
+  return mesh;
+}
+
 }  // namespace scanplan

@@ -1,11 +1,12 @@
 #pragma once
 
 // Small closed meshes for tests, benchmarks and scene building: an
-// axis-aligned box and a latitude-longitude sphere. Triangles are
+// axis-aligned box, a latitude-longitude sphere, and octahedra around points. Triangles are
 // counter-clockwise seen from outside (mesh.h), so normals point outwards.
 
 #include <Eigen/Core>
 #include <functional>
+#include <span>
 
 #include "scanplan/geometry/mesh.h"
 
@@ -26,5 +27,13 @@ TriangleMesh MakeBox(const Eigen::Vector3d& min, const Eigen::Vector3d& max);
 // south pole, so a seeded random radius is deterministic.
 TriangleMesh MakeLatLongSphere(const Eigen::Vector3d& center, int num_lat, int num_lon,
                                const std::function<double(double theta, double phi)>& radius);
+
+// One regular octahedron around each of `centres`, its faces `inradius`
+// from its centre (vertices inradius * sqrt 3 out along +-x, +-y, +-z): 6
+// vertices and 8 triangles each, octahedron i's first vertex at 6 i. So a
+// point at least d from the octahedra is at least d + inradius from every
+// centre, and at most d + inradius * sqrt 3. Positions and triangles only.
+// inradius must be finite and > 0 (CHECK).
+TriangleMesh MakeOctahedra(std::span<const Eigen::Vector3d> centres, double inradius);
 
 }  // namespace scanplan

@@ -6,6 +6,7 @@
 #include <map>
 #include <numbers>
 #include <utility>
+#include <vector>
 
 namespace scanplan {
 namespace {
@@ -58,6 +59,30 @@ TEST(PrimitivesTest, SphereCountsAndVolume) {
   const double exact = 4.0 / 3.0 * std::numbers::pi * 8.0;
   EXPECT_LT(SignedVolume(sphere), exact);
   EXPECT_GT(SignedVolume(sphere), 0.998 * exact);
+}
+
+TEST(PrimitivesTest, OctahedraKeepTheirFacesTheInradiusFromTheirCentres) {
+  const std::vector<Eigen::Vector3d> centres = {{0, 0, 0}, {5, -1, 2}};
+  const double inradius = 0.5;
+  const TriangleMesh octahedra = MakeOctahedra(centres, inradius);
+  ASSERT_TRUE(octahedra.Validate().ok());
+  EXPECT_EQ(octahedra.num_vertices(), 12u);
+  EXPECT_EQ(octahedra.num_triangles(), 16u);
+  EXPECT_TRUE(IsClosedAndOriented(octahedra));
+  // Each has its vertices a = inradius sqrt 3 out: volume 4/3 a^3.
+  const double a = inradius * std::sqrt(3.0);
+  EXPECT_NEAR(SignedVolume(octahedra), 2 * 4.0 / 3.0 * a * a * a, 1e-12);
+  for (size_t t = 0; t < octahedra.num_triangles(); ++t) {
+    const Eigen::Vector3d& centre = centres[t / 8];
+    const Eigen::Vector3d normal = octahedra.TriangleCross(t).normalized();
+    const Eigen::Vector3d on_face = octahedra.positions[octahedra.triangles[t][0]];
+    // Outward, and the face's plane is the inradius from the centre.
+    EXPECT_NEAR(normal.dot(on_face - centre), inradius, 1e-12) << t;
+    for (int k = 0; k < 3; ++k) {
+      EXPECT_NEAR((octahedra.positions[octahedra.triangles[t][k]] - centre).norm(), a, 1e-12);
+    }
+  }
+  EXPECT_EQ(MakeOctahedra({}, 1.0).num_triangles(), 0u);
 }
 
 }  // namespace

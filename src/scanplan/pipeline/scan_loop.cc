@@ -12,6 +12,7 @@
 #include "scanplan/eval/eval_json.h"
 #include "scanplan/eval/recon_metrics.h"
 #include "scanplan/flight/flight_time.h"
+#include "scanplan/geometry/primitives.h"
 #include "scanplan/geometry/raycaster.h"
 #include "scanplan/io/colmap_model.h"
 #include "scanplan/io/file_util.h"
@@ -57,6 +58,7 @@ ordered_json Fingerprint(const ScanOptions& options) {
       {"survey", SurveyOptionsJson(options.survey)},
       {"target_gsd_m_per_px", options.target_gsd_m_per_px},
       {"clearance_m", options.clearance_m},
+      {"point_margin_m", options.point_margin_m},
       {"method", options.method},
       {"max_flight_time_s", options.max_flight_time_s},
       {"coverage_spacing_m", options.coverage_spacing_m},
@@ -210,6 +212,20 @@ TriangleMesh ScanTruthInRoi(const TriangleMesh& scene, const Polygon2d& roi) {
   return part;
 }
 
+TriangleMesh ScanPlanningObstacles(const TriangleMesh& preview, const ColmapModel& model,
+                                   double point_margin_m) {
+  TriangleMesh obstacles;
+  obstacles.positions = preview.positions;
+  obstacles.triangles = preview.triangles;
+  if (point_margin_m > 0.0) {
+    std::vector<Eigen::Vector3d> points;
+    points.reserve(model.points3d.size());
+    for (const auto& [id, point] : model.points3d) points.push_back(point.xyz);
+    obstacles.Append(MakeOctahedra(points, point_margin_m));
+  }
+  return obstacles;
+}
+
 CoverageOptions ScanCoverageOptions(const ScanOptions& options) {
   return CoverageOptions{.target_gsd_m_per_px = options.target_gsd_m_per_px,
                          .sampling = {.density_per_m2 = 1.0 / (options.coverage_spacing_m *
@@ -249,6 +265,10 @@ Status ScanOptions::Check() const {
   if (!(clearance_m > 0.0)) {
     return InvalidArgumentError(
         fmt::format("ScanOptions::clearance_m = {} must be > 0 (metres)", clearance_m));
+  }
+  if (!(point_margin_m >= 0.0) || !std::isfinite(point_margin_m)) {
+    return InvalidArgumentError(fmt::format(
+        "ScanOptions::point_margin_m = {} must be >= 0 (metres)", point_margin_m));
   }
   if (max_iterations < 0 || max_iterations > 100) {
     return InvalidArgumentError(
@@ -530,8 +550,9 @@ StatusOr<std::unique_ptr<ScanRun::PlanningSpace>> ScanRun::BuildPlanningSpace(in
   auto space = std::make_unique<PlanningSpace>();
   ASSIGN_OR_RETURN(space->preview,
                    ReadMesh(previous / "preview_mesh.ply", MeshReadOptions{.skip_textures = true}));
-  ASSIGN_OR_RETURN(space->caster, RayCaster::Build(space->preview));
   ASSIGN_OR_RETURN(space->model, ReadColmapModel(previous / "sparse"));
+  ASSIGN_OR_RETURN(space->caster, RayCaster::Build(ScanPlanningObstacles(
+                                       space->preview, space->model, options_.point_margin_m)));
   space->region =
       FlightRegion{.roi = FlightRoi(options_.roi, hover_, FlightMargin(options_)),
                    // Planning knows only the preview, not the ground truth.

@@ -54,6 +54,7 @@
 #include "scanplan/geometry/mesh.h"
 #include "scanplan/geometry/polygon.h"
 #include "scanplan/geometry/raycaster.h"
+#include "scanplan/io/colmap_model.h"
 #include "scanplan/mission/survey.h"
 #include "scanplan/recon/ray_free_space.h"
 #include "scanplan/recon/reconstruct.h"
@@ -76,6 +77,14 @@ struct ScanOptions {
   double target_gsd_m_per_px = 0.02;
   // r: the least distance of the drone from the model while planning, m.
   double clearance_m = 2.0;
+  // The flights also keep r + point_margin_m (up to r + point_margin_m *
+  // sqrt 3) from every point of the planning model: each point is an
+  // octahedron of this inradius among the preview's triangles, metres, >= 0
+  // (0: the preview mesh alone). The preview mesh lacks thin parts that the
+  // sparse points hold (a wall's crest, the keep's eaves): without it
+  // flights passed 1.76 m (the castle's iteration 2) and 1.88 m from the
+  // truth with r = 2, each 2.1 to 2.5 m from the nearest point.
+  double point_margin_m = 0.5;
   // Iterations after the survey, >= 0.
   int max_iterations = 3;
   // "default" or "thesis" (the thesis's choices for views and flights).
@@ -191,6 +200,13 @@ struct ScanResult {
 
 // The folder of iteration `iteration` in a work folder: iter_NN.
 std::filesystem::path ScanIterationDir(const std::filesystem::path& work_dir, int iteration);
+
+// What the loop's flights keep r from (ScanOptions::point_margin_m): the
+// preview's triangles (positions and triangles only) and an octahedron of
+// inradius point_margin_m around each of the model's points (none when the
+// margin is 0). Deterministic: the points in the model's id order.
+TriangleMesh ScanPlanningObstacles(const TriangleMesh& preview, const ColmapModel& model,
+                                   double point_margin_m);
 
 // The coverage figure's options of a scan (target GSD, clearance, sample
 // spacing and seed): the loop's eval.json and the report's figures use

@@ -3,8 +3,10 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <memory>
 
 #include "scanplan/geometry/primitives.h"
 #include "scanplan/io/mesh_io.h"
@@ -63,6 +65,11 @@ TEST_F(ScanLoopTest, BadOptionsAreNamed) {
   EXPECT_TRUE(options.Check().ok()) << options.Check().ToString();
   options.method = "thesis";
   EXPECT_THAT(options.Check().message(), HasSubstr("ScanOptions::uncovered_targets needs method"));
+  options = BoxScan(dir_ / "box.ply");
+  options.point_margin_m = 0;
+  EXPECT_TRUE(options.Check().ok()) << options.Check().ToString();
+  options.point_margin_m = -0.5;
+  EXPECT_THAT(options.Check().message(), HasSubstr("ScanOptions::point_margin_m = -0.5"));
 }
 
 TEST_F(ScanLoopTest, MissingSceneIsNamedAndNothingIsWritten) {
@@ -120,6 +127,34 @@ TEST(ScanTruthInRoiTest, KeepsTheTrianglesWhoseCentroidIsInside) {
   EXPECT_EQ(ScanTruthInRoi(box, Polygon2d::Rectangle(20, 20, 30, 30)).triangles.size(), 0u);
   EXPECT_EQ(ScanTruthInRoi(box, Polygon2d::Rectangle(-1, -1, 11, 11)).triangles.size(),
             box.triangles.size());
+}
+
+TEST(ScanPlanningObstaclesTest, FlightsKeepTheClearanceFromTheMeshAndMoreFromThePoints) {
+  // The preview: the 10 m cube. The model: one point 5 m above its top,
+  // at (5, 5, 15), which the cube's triangles do not hold.
+  const TriangleMesh preview = MakeBox(Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(10, 10, 10));
+  ColmapModel model;
+  ASSERT_TRUE(model.AddPoint3d({.point3d_id = 7, .xyz = Eigen::Vector3d(5, 5, 15)}).ok());
+  const TriangleMesh without = ScanPlanningObstacles(preview, model, 0.0);
+  EXPECT_EQ(without.triangles, preview.triangles);
+  EXPECT_EQ(without.positions, preview.positions);
+  const TriangleMesh with = ScanPlanningObstacles(preview, model, 0.5);
+  ASSERT_TRUE(with.Validate().ok());
+  EXPECT_EQ(with.num_triangles(), preview.num_triangles() + 8);
+  // A horizontal segment 2.3 m from the point (and 7.3 m from the cube)
+  // keeps r = 2 from the mesh alone, not from the point grown by 0.5; one
+  // 2.5 m + 0.5 sqrt 3 (the octahedron's vertex) away keeps it from both.
+  const StatusOr<std::unique_ptr<RayCaster>> bare = RayCaster::Build(without);
+  const StatusOr<std::unique_ptr<RayCaster>> grown = RayCaster::Build(with);
+  ASSERT_TRUE(bare.ok() && grown.ok());
+  const Eigen::Vector3d a(-5, 5, 17.3);
+  const Eigen::Vector3d b(15, 5, 17.3);
+  EXPECT_TRUE((*bare)->SegmentKeepsClearance(a, b, 2.0));
+  EXPECT_FALSE((*grown)->SegmentKeepsClearance(a, b, 2.0));
+  const Eigen::Vector3d up(0, 0, 2.0 + 0.5 * std::sqrt(3.0) - 2.3 + 1e-6);
+  EXPECT_TRUE((*grown)->SegmentKeepsClearance(a + up, b + up, 2.0));
+  // The cube still counts: 1.9 m above its top is too close.
+  EXPECT_FALSE((*grown)->SegmentKeepsClearance({-5, 2, 11.9}, {15, 2, 11.9}, 2.0));
 }
 
 }  // namespace
