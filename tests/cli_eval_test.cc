@@ -93,6 +93,11 @@ TEST_F(CliEvalTest, CoverageOfACubeFace) {
   EXPECT_NEAR(json["total_area_m2"].get<double>(), 6.0, 1e-9);
   EXPECT_NEAR(json["coverable_area_m2"].get<double>(), 5.0, 1e-9);
   EXPECT_NEAR(json["covered_area_m2"].get<double>(), 1.0, 1e-9);
+  // One material (a PLY has no others): its row is the whole figure.
+  ASSERT_EQ(json["materials"].size(), 1u);
+  EXPECT_EQ(json["materials"][0]["samples"], 600);
+  EXPECT_EQ(json["materials"][0]["covered_samples"], 100);
+  EXPECT_DOUBLE_EQ(json["materials"][0]["covered_of_coverable"].get<double>(), 0.2);
 
   const fs::path labels = dir_ / "labels.ply";
   const CliResult line =
@@ -101,6 +106,7 @@ TEST_F(CliEvalTest, CoverageOfACubeFace) {
   EXPECT_EQ(line.exit_code, 0) << line.err;
   EXPECT_THAT(line.out, HasSubstr("eval coverage: 20.0 % covered"));
   EXPECT_THAT(line.out, HasSubstr("of 5.0 m^2 coverable"));
+  EXPECT_THAT(line.out, HasSubstr(": 20.0 % of 5.0 m^2 coverable (600 samples)"));
   StatusOr<PointCloud> cloud = ReadPointCloud(labels);
   ASSERT_TRUE(cloud.ok()) << cloud.status().ToString();
   EXPECT_EQ(cloud->size(), 600u);

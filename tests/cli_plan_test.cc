@@ -7,11 +7,13 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <set>
 
 #include "cli_runner.h"
 #include "scanplan/geometry/primitives.h"
 #include "scanplan/geometry/raycaster.h"
+#include "scanplan/io/colmap_model.h"
 #include "scanplan/io/mesh_io.h"
 #include "scanplan/io/mission.h"
 #include "scanplan/viewpoints/test_scene.h"
@@ -93,6 +95,49 @@ TEST_F(CliPlanTest, EveryViewFlownOnceAndEverySegmentKeepsClearance) {
   }
 }
 
+// A point the mesh lacks, 2.3 m below view 0 (at (15, 5, 3)): with
+// --points the flight keeps 2 + 0.5 m from it, so view 0 is out of the zone
+// (--point-margin 0: 2 m, and it is flown).
+TEST_F(CliPlanTest, PointsTheMeshLacksAreKeptClearOfWithTheMargin) {
+  ColmapModel model;
+  const Eigen::Vector3d point(15, 5, 0.7);
+  ASSERT_TRUE(model.AddPoint3d({.point3d_id = 1, .xyz = point}).ok());
+  ASSERT_TRUE(WriteColmapModel(model, dir_ / "model", ColmapFormat::kText).ok());
+  const std::string points = "--home 20,5,1 --points " + (dir_ / "model").string();
+  const CliResult kept = RunCli(Plan(points));
+  ASSERT_EQ(kept.exit_code, 0) << kept.err;
+  EXPECT_THAT(kept.out, HasSubstr("8 views, 7 flown (1 outside the zone"));
+  StatusOr<Mission> mission = ReadMission(dir_ / "mission.json");
+  ASSERT_TRUE(mission.ok()) << mission.status().ToString();
+  double min_distance = 1e300;
+  for (const Flight& flight : mission->flights) {
+    Eigen::Vector3d previous = mission->home_in_enu;
+    for (const Waypoint& waypoint : flight.waypoints) {
+      EXPECT_FALSE(waypoint.capture && waypoint.view_id == 0);
+      // The point's distance to the segment previous -> waypoint.
+      const Eigen::Vector3d d = waypoint.position_in_enu - previous;
+      const double t = d.squaredNorm() > 0
+                           ? std::clamp((point - previous).dot(d) / d.squaredNorm(), 0.0, 1.0)
+                           : 0.0;
+      min_distance = std::min(min_distance, (previous + t * d - point).norm());
+      previous = waypoint.position_in_enu;
+    }
+  }
+  EXPECT_GE(min_distance, 2.5 - 1e-6);
+  EXPECT_EQ(mission->metadata.at("point_margin_m"), 0.5);
+
+  const CliResult no_margin = RunCli(Plan(points + " --point-margin 0"));
+  ASSERT_EQ(no_margin.exit_code, 0) << no_margin.err;
+  EXPECT_THAT(no_margin.out, HasSubstr("8 views, 8 flown"));
+
+  const CliResult negative = RunCli(Plan(points + " --point-margin -1"));
+  EXPECT_EQ(negative.exit_code, 1);
+  EXPECT_THAT(negative.err, HasSubstr("--point-margin = -1"));
+  const CliResult missing = RunCli(Plan("--home 20,5,1 --points " + (dir_ / "nope").string()));
+  EXPECT_EQ(missing.exit_code, 1);
+  EXPECT_THAT(missing.err, HasSubstr("--points"));
+}
+
 TEST_F(CliPlanTest, ShortBatterySplitsIntoSeveralFlights) {
   const CliResult one = RunCli(Plan("--home 20,5,1 --tour-rounds 200"));
   ASSERT_EQ(one.exit_code, 0) << one.err;
@@ -131,16 +176,14 @@ TEST_F(CliPlanTest, BadInputIsNamed) {
   EXPECT_EQ(clearance.exit_code, 1);
   EXPECT_THAT(clearance.err, HasSubstr("--clearance"));
   // An ROI that holds only some of the views, then none of them.
-  const CliResult unreachable =
-      RunCli("plan --mesh " + (dir_ / "box.ply").string() + " --views " +
-             (dir_ / "views.json").string() + " --roi rect:-20,-20,12,30 --home -10,5,1 --out " +
-             (dir_ / "m2.json").string());
+  const CliResult unreachable = RunCli(
+      "plan --mesh " + (dir_ / "box.ply").string() + " --views " + (dir_ / "views.json").string() +
+      " --roi rect:-20,-20,12,30 --home -10,5,1 --out " + (dir_ / "m2.json").string());
   EXPECT_EQ(unreachable.exit_code, 0) << unreachable.err;
   EXPECT_THAT(unreachable.out, HasSubstr("8 views, 6 flown (2 outside the zone"));
-  const CliResult none = RunCli("plan --mesh " + (dir_ / "box.ply").string() + " --views " +
-                                (dir_ / "views.json").string() +
-                                " --roi rect:-20,-20,-6,30 --home -10,5,1 --out " +
-                                (dir_ / "m3.json").string());
+  const CliResult none = RunCli(
+      "plan --mesh " + (dir_ / "box.ply").string() + " --views " + (dir_ / "views.json").string() +
+      " --roi rect:-20,-20,-6,30 --home -10,5,1 --out " + (dir_ / "m3.json").string());
   EXPECT_EQ(none.exit_code, 1);
   EXPECT_THAT(none.err, HasSubstr("no view can be reached"));
   EXPECT_FALSE(fs::exists(dir_ / "m3.json"));

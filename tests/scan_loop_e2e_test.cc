@@ -104,6 +104,18 @@ TEST_F(ScanLoopE2eTest, ImprovesCoverageSafelyAndResumesToTheSameFiles) {
   const nlohmann::json report = nlohmann::json::parse(Slurp(whole / "report.json"));
   EXPECT_EQ(report.at("per_iteration").size(), 2u);
   EXPECT_EQ(report.at("stopped"), result->stopped);
+  // The coverage split by the ground truth's materials adds up to the whole.
+  const nlohmann::json eval = nlohmann::json::parse(Slurp(whole / "iter_01" / "eval.json"));
+  ASSERT_GE(eval.at("materials").size(), 2u);
+  int64_t covered = 0;
+  int64_t coverable = 0;
+  for (const nlohmann::json& row : eval.at("materials")) {
+    covered += row.at("covered_samples").get<int64_t>();
+    coverable += row.at("coverable_samples").get<int64_t>();
+  }
+  EXPECT_EQ(covered, eval.at("covered_samples").get<int64_t>());
+  EXPECT_EQ(coverable, eval.at("coverable_samples").get<int64_t>());
+  EXPECT_NE(Slurp(whole / "report.md").find("## What was missed, by material"), std::string::npos);
 
   // A kill after iteration 1's views: the work folder as the killed process
   // left it (the uninterrupted run's files up to that step, a half-written

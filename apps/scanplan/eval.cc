@@ -155,6 +155,7 @@ Status RunCoverage(const CoverageArgs& args) {
   if (args.json) {
     ordered_json json = {{"scene", args.scene}, {"cameras", args.cameras}, {"views", views.size()}};
     json.update(CoverageJson(result, options));
+    json["materials"] = MaterialCoverageJson(CoverageByMaterial(result, measured));
     json["spacing_m"] = args.spacing_m;
     json["seconds"] = {{"read", read_s}, {"coverage", compute_s}};
     std::printf("%s\n", json.dump(2).c_str());
@@ -170,6 +171,12 @@ Status RunCoverage(const CoverageArgs& args) {
                     100.0 * result.single_view_of_coverable, 100.0 * result.seen_of_coverable,
                     views.size(), args.gsd_m_per_px, result.num_samples, compute_s)
             .c_str());
+    for (const MaterialCoverage& row : CoverageByMaterial(result, measured)) {
+      std::printf("  %s\n", fmt::format("{}: {:.1f} % of {:.1f} m^2 coverable ({} samples)",
+                                        row.material, 100.0 * row.covered_of_coverable,
+                                        row.coverable_area_m2, row.num_samples)
+                                .c_str());
+    }
   }
   return OkStatus();
 }

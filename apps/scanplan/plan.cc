@@ -14,9 +14,11 @@
 #include "cli_parse.h"
 #include "command.h"
 #include "scanplan/geometry/raycaster.h"
+#include "scanplan/io/colmap_model.h"
 #include "scanplan/io/mesh_io.h"
 #include "scanplan/io/mission.h"
 #include "scanplan/mission/view_mission.h"
+#include "scanplan/pipeline/scan_loop.h"
 #include "scanplan/recon/free_space.h"
 #include "scanplan/viewpoints/view_plan.h"
 
@@ -32,6 +34,8 @@ struct PlanArgs {
   std::string home;
   std::string roi;
   std::string free_space;
+  std::string points;  // a COLMAP model whose points the flight keeps clear of too
+  double point_margin_m = ScanOptions{}.point_margin_m;
   std::string method = "default";
   std::optional<double> clearance_m;  // default: the views file's
   double resolution_m = FlightZoneOptions{}.resolution_m;
@@ -78,7 +82,21 @@ Status Run(const PlanArgs& args) {
   }
   ASSIGN_OR_RETURN(const TriangleMesh mesh,
                    ReadMesh(args.mesh, MeshReadOptions{.skip_textures = true}));
-  ASSIGN_OR_RETURN(const std::unique_ptr<RayCaster> caster, RayCaster::Build(mesh));
+  if (!(args.point_margin_m >= 0.0) || !std::isfinite(args.point_margin_m)) {
+    return InvalidArgumentError(
+        fmt::format("--point-margin = {} must be >= 0 metres", args.point_margin_m));
+  }
+  // What the flight keeps the clearance from: the mesh, and with --points
+  // each of the model's points grown by the margin (scan_loop.h).
+  std::unique_ptr<RayCaster> caster;
+  if (args.points.empty()) {
+    ASSIGN_OR_RETURN(caster, RayCaster::Build(mesh));
+  } else {
+    StatusOr<ColmapModel> model = ReadColmapModel(args.points);
+    if (!model.ok()) return model.status().WithContext("--points");
+    ASSIGN_OR_RETURN(caster,
+                     RayCaster::Build(ScanPlanningObstacles(mesh, *model, args.point_margin_m)));
+  }
   const Eigen::AlignedBox3d box = mesh.BoundingBox();
 
   ViewMissionOptions options;
@@ -121,6 +139,9 @@ Status Run(const PlanArgs& args) {
       {"mesh", args.mesh},
       {"method", args.method},
       {"clearance_m", clearance},
+      {"points", args.points.empty() ? ordered_json(nullptr) : ordered_json(args.points)},
+      {"point_margin_m",
+       args.points.empty() ? ordered_json(nullptr) : ordered_json(args.point_margin_m)},
       {"resolution_m", args.resolution_m},
       {"max_flight_time_s", args.max_flight_time_s},
       {"summary",
@@ -187,6 +208,12 @@ Command RegisterPlan(CLI::App& app) {
       ->capture_default_str();
   sub->add_option("--free-space", args->free_space,
                   "free_space.ply from scanplan recon: fly only where the photos saw through");
+  sub->add_option("--points", args->points,
+                  "COLMAP model (the preview's sparse points): the flight also keeps the clearance "
+                  "plus --point-margin from each point");
+  sub->add_option("--point-margin", args->point_margin_m,
+                  "With --points: how much farther from a point than from the mesh, m")
+      ->capture_default_str();
   sub->add_option("--method", args->method,
                   "default (Lazy Theta* legs, local-search tour) or thesis (A* legs, MST tour)")
       ->check(CLI::IsMember({"default", "thesis"}))

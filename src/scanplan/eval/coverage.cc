@@ -10,6 +10,7 @@
 
 #include "scanplan/geometry/fibonacci.h"
 #include "scanplan/geometry/point_kd_tree.h"
+#include "scanplan/util/check.h"
 
 namespace scanplan {
 namespace {
@@ -312,6 +313,42 @@ StatusOr<CoverageResult> ComputeCoverage(const TriangleMesh& mesh, const RayCast
       fraction(result.num_single_view_coverable, result.num_coverable);
   result.seen_of_coverable = fraction(result.num_seen, result.num_coverable);
   return result;
+}
+
+std::vector<MaterialCoverage> CoverageByMaterial(const CoverageResult& result,
+                                                 const TriangleMesh& mesh) {
+  std::vector<MaterialCoverage> by_index(std::max<size_t>(mesh.materials.size(), 1));
+  for (size_t i = 0; i < result.samples.size(); ++i) {
+    const int t = result.samples[i].triangle;
+    SCANPLAN_CHECK(t >= 0 && static_cast<size_t>(t) < mesh.triangles.size())
+        << "sample " << i << " names triangle " << t << " of " << mesh.triangles.size()
+        << ": the result is of another mesh";
+    const int material =
+        mesh.triangle_materials.empty() ? 0 : mesh.triangle_materials[static_cast<size_t>(t)];
+    SCANPLAN_CHECK(material >= 0) << "triangle " << t << " has material " << material;
+    const auto m = static_cast<size_t>(material);
+    if (m >= by_index.size()) by_index.resize(m + 1);
+    MaterialCoverage& row = by_index[m];
+    ++row.num_samples;
+    const CoverageLabel label = result.labels[i];
+    row.num_coverable += label != CoverageLabel::kUncoverable;
+    row.num_covered += label == CoverageLabel::kCovered;
+  }
+  std::vector<MaterialCoverage> rows;
+  for (size_t m = 0; m < by_index.size(); ++m) {
+    MaterialCoverage row = by_index[m];
+    if (row.num_samples == 0) continue;
+    row.material = m < mesh.materials.size() && !mesh.materials[m].name.empty()
+                       ? mesh.materials[m].name
+                       : fmt::format("material {}", m);
+    row.coverable_area_m2 = static_cast<double>(row.num_coverable) * result.sample_area_m2;
+    row.covered_area_m2 = static_cast<double>(row.num_covered) * result.sample_area_m2;
+    row.covered_of_coverable = row.num_coverable > 0 ? static_cast<double>(row.num_covered) /
+                                                           static_cast<double>(row.num_coverable)
+                                                     : 0.0;
+    rows.push_back(std::move(row));
+  }
+  return rows;
 }
 
 }  // namespace scanplan

@@ -66,6 +66,7 @@
 #include <functional>
 #include <limits>
 #include <span>
+#include <string>
 #include <vector>
 
 #include "scanplan/geometry/camera.h"
@@ -213,5 +214,25 @@ StatusOr<CoverageResult> ComputeCoverage(const TriangleMesh& mesh, const RayCast
 StatusOr<CoverageResult> ComputeCoverage(const TriangleMesh& mesh,
                                          std::span<const CoverageView> views,
                                          const CoverageOptions& options);
+
+// The counts of a CoverageResult for the samples of one material: which
+// parts of a scene were missed (the castle's ground against its walls).
+struct MaterialCoverage {
+  std::string material;  // Material::name, or "material <index>" when unnamed
+  int64_t num_samples = 0;
+  int64_t num_coverable = 0;
+  int64_t num_covered = 0;
+  double coverable_area_m2 = 0.0;     // num_coverable * sample_area_m2
+  double covered_area_m2 = 0.0;       // num_covered * sample_area_m2
+  double covered_of_coverable = 0.0;  // 0 when nothing is coverable
+};
+
+// `result` (computed on `mesh`) per material of `mesh`, in material index
+// order, materials without samples left out. A mesh without
+// triangle_materials is all material 0; one without materials names it
+// "material 0". Materials of one name (a scene's texture atlases, "stone_0"
+// and "stone_1", keep their own names) are not merged.
+std::vector<MaterialCoverage> CoverageByMaterial(const CoverageResult& result,
+                                                 const TriangleMesh& mesh);
 
 }  // namespace scanplan

@@ -155,6 +155,40 @@ TEST(CoverageTest, TwoViewsTenDegreesApartCoverOneFace) {
   }
 }
 
+TEST(CoverageTest, ByMaterialSplitsTheCountsOfTheSamePhotos) {
+  // The cube's triangles by face -z, +z, -y, +y, -x, +x (MakeBox): the
+  // bottom "ground", the +x face "front", the other four unnamed (material 2).
+  TriangleMesh cube = Cube();
+  cube.materials = {{.name = "ground"}, {.name = "front"}, {}};
+  cube.triangle_materials = {0, 0, 2, 2, 2, 2, 2, 2, 2, 2, 1, 1};
+  const CoverageResult result = Compute(cube, {ViewOfPlusX(-5.0), ViewOfPlusX(5.0)});
+  const std::vector<MaterialCoverage> rows = CoverageByMaterial(result, cube);
+  ASSERT_EQ(rows.size(), 3u);
+  EXPECT_EQ(rows[0].material, "ground");  // on the ground plane of the cube: uncoverable
+  EXPECT_EQ(rows[0].num_samples, 100);
+  EXPECT_EQ(rows[0].num_coverable, 0);
+  EXPECT_EQ(rows[0].covered_of_coverable, 0.0);
+  EXPECT_EQ(rows[1].material, "front");  // the two views cover it all
+  EXPECT_EQ(rows[1].num_samples, 100);
+  EXPECT_EQ(rows[1].num_covered, 100);
+  EXPECT_NEAR(rows[1].covered_area_m2, 1.0, 1e-9);
+  EXPECT_DOUBLE_EQ(rows[1].covered_of_coverable, 1.0);
+  EXPECT_EQ(rows[2].material, "material 2");  // coverable, unseen
+  EXPECT_EQ(rows[2].num_samples, 400);
+  EXPECT_EQ(rows[2].num_coverable, 400);
+  EXPECT_NEAR(rows[2].coverable_area_m2, 4.0, 1e-9);
+  EXPECT_EQ(rows[2].num_covered, 0);
+  // The sums are the whole result's.
+  EXPECT_EQ(rows[0].num_coverable + rows[1].num_coverable + rows[2].num_coverable,
+            result.num_coverable);
+  // Without materials, one row for everything.
+  const std::vector<MaterialCoverage> plain = CoverageByMaterial(result, Cube());
+  ASSERT_EQ(plain.size(), 1u);
+  EXPECT_EQ(plain[0].material, "material 0");
+  EXPECT_EQ(plain[0].num_samples, 600);
+  EXPECT_DOUBLE_EQ(plain[0].covered_of_coverable, result.covered_of_coverable);
+}
+
 TEST(CoverageTest, OneViewSeesButDoesNotCover) {
   const CoverageResult result = Compute(Cube(), {ViewOfPlusX(0.0)});
   const FaceCounts plus_x = CountFace(result, Eigen::Vector3d::UnitX());

@@ -33,6 +33,20 @@ ordered_json CoverageJson(const CoverageResult& result, const CoverageOptions& o
   };
 }
 
+ordered_json MaterialCoverageJson(const std::vector<MaterialCoverage>& rows) {
+  ordered_json json = ordered_json::array();
+  for (const MaterialCoverage& row : rows) {
+    json.push_back({{"material", row.material},
+                    {"samples", row.num_samples},
+                    {"coverable_samples", row.num_coverable},
+                    {"covered_samples", row.num_covered},
+                    {"coverable_area_m2", row.coverable_area_m2},
+                    {"covered_area_m2", row.covered_area_m2},
+                    {"covered_of_coverable", row.covered_of_coverable}});
+  }
+  return json;
+}
+
 ordered_json ReconMetricsJson(const ReconMetrics& m) {
   ordered_json thresholds = ordered_json::array();
   for (size_t k = 0; k < m.thresholds_m.size(); ++k) {

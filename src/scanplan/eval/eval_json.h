@@ -6,6 +6,7 @@
 // fractions in [0, 1] unless named _pct).
 
 #include <nlohmann/json.hpp>
+#include <vector>
 
 #include "scanplan/eval/coverage.h"
 #include "scanplan/eval/recon_metrics.h"
@@ -20,6 +21,10 @@ nlohmann::ordered_json ValueStatisticsJson(const ValueStatistics& stats);
 // triangulation angle, clearance, coverable distance) and every count,
 // area and fraction of `result` (not the per-sample vectors).
 nlohmann::ordered_json CoverageJson(const CoverageResult& result, const CoverageOptions& options);
+
+// [{"material", "samples", "coverable_samples", "covered_samples",
+// "coverable_area_m2", "covered_area_m2", "covered_of_coverable"}, ...].
+nlohmann::ordered_json MaterialCoverageJson(const std::vector<MaterialCoverage>& rows);
 
 // Points or mesh samples, truth samples and area, accuracy and
 // completeness-distance statistics, and per threshold completeness,

@@ -267,8 +267,8 @@ Status ScanOptions::Check() const {
         fmt::format("ScanOptions::clearance_m = {} must be > 0 (metres)", clearance_m));
   }
   if (!(point_margin_m >= 0.0) || !std::isfinite(point_margin_m)) {
-    return InvalidArgumentError(fmt::format(
-        "ScanOptions::point_margin_m = {} must be >= 0 (metres)", point_margin_m));
+    return InvalidArgumentError(
+        fmt::format("ScanOptions::point_margin_m = {} must be >= 0 (metres)", point_margin_m));
   }
   if (max_iterations < 0 || max_iterations > 100) {
     return InvalidArgumentError(
@@ -552,7 +552,7 @@ StatusOr<std::unique_ptr<ScanRun::PlanningSpace>> ScanRun::BuildPlanningSpace(in
                    ReadMesh(previous / "preview_mesh.ply", MeshReadOptions{.skip_textures = true}));
   ASSIGN_OR_RETURN(space->model, ReadColmapModel(previous / "sparse"));
   ASSIGN_OR_RETURN(space->caster, RayCaster::Build(ScanPlanningObstacles(
-                                       space->preview, space->model, options_.point_margin_m)));
+                                      space->preview, space->model, options_.point_margin_m)));
   space->region =
       FlightRegion{.roi = FlightRoi(options_.roi, hover_, FlightMargin(options_)),
                    // Planning knows only the preview, not the ground truth.
@@ -694,6 +694,7 @@ Status ScanRun::Evaluate(int it, const fs::path& dir, const ColmapModel& poses) 
         ComputeCoverage(truth_in_roi_, renderer_.ray_caster(), views, coverage_options, reachable));
     ordered_json json = CoverageJson(coverage, coverage_options);
     json["views"] = views.size();
+    json["materials"] = MaterialCoverageJson(CoverageByMaterial(coverage, truth_in_roi_));
     RETURN_IF_ERROR(WriteFileAtomically(path, json.dump(2) + "\n"));
   }
   return Step(it, "eval", done);

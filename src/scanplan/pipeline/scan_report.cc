@@ -75,6 +75,53 @@ Status CoverageFigures(const CoverageResult& coverage, const Eigen::AlignedBox3d
 
 std::string Percent(double fraction) { return fmt::format("{:.1f}", 100.0 * fraction); }
 
+// What was missed, by material of the ground truth (the castle's ground
+// against its walls), the most uncovered area first; with the
+// QGroundControl-like capture's share beside it where its eval.json has
+// the split. Empty without rows.
+std::string MaterialTable(std::vector<MaterialCoverage> rows, int iteration,
+                          const ScanIteration* baseline) {
+  if (rows.empty()) return "";
+  std::map<std::string, double> baseline_share;
+  if (baseline != nullptr) {
+    const nlohmann::ordered_json& coverage =
+        baseline->json.value("coverage", nlohmann::ordered_json());
+    if (coverage.contains("materials") && coverage.at("materials").is_array()) {
+      for (const nlohmann::ordered_json& row : coverage.at("materials")) {
+        if (row.contains("material") && row.contains("covered_of_coverable") &&
+            row.at("covered_of_coverable").is_number()) {
+          baseline_share[row.at("material").get<std::string>()] =
+              row.at("covered_of_coverable").get<double>();
+        }
+      }
+    }
+  }
+  std::stable_sort(
+      rows.begin(), rows.end(), [](const MaterialCoverage& a, const MaterialCoverage& b) {
+        return a.coverable_area_m2 - a.covered_area_m2 > b.coverable_area_m2 - b.covered_area_m2;
+      });
+  std::string md = fmt::format(
+      "## What was missed, by material\n\nAfter iteration {}, per material of the ground truth "
+      "in the ROI, the most coverable area not covered first{}.\n\n"
+      "| material | coverable (m²) | covered % | not covered (m²) |{}\n"
+      "|---|---:|---:|---:|{}\n",
+      iteration, baseline_share.empty() ? "" : ", with the QGroundControl-like capture beside it",
+      baseline_share.empty() ? "" : " QGroundControl-like covered % |",
+      baseline_share.empty() ? "" : "---:|");
+  for (const MaterialCoverage& row : rows) {
+    if (row.num_coverable == 0) continue;
+    std::string extra;
+    if (!baseline_share.empty()) {
+      const auto found = baseline_share.find(row.material);
+      extra = found == baseline_share.end() ? " – |" : fmt::format(" {} |", Percent(found->second));
+    }
+    md += fmt::format("| {} | {:.1f} | {} | {:.1f} |{}\n", row.material, row.coverable_area_m2,
+                      Percent(row.covered_of_coverable),
+                      row.coverable_area_m2 - row.covered_area_m2, extra);
+  }
+  return md + "\n";
+}
+
 }  // namespace
 
 Status WriteScanReport(const ScanOptions& options, const ScanResult& result, const fs::path& work,
@@ -107,10 +154,12 @@ Status WriteScanReport(const ScanOptions& options, const ScanResult& result, con
         fmt::format("after the survey: {} photos", result.per_iteration[0].total_photos), figures,
         {{"coverage_survey.png", se}}, part));
   }
+  std::vector<MaterialCoverage> by_material;
   if (last > 0) {
     ASSIGN_OR_RETURN(
         const CoverageResult final_coverage,
         CoverageOf(options, part, renderer, reach, ScanIterationDir(work, last) / "poses"));
+    by_material = CoverageByMaterial(final_coverage, part);
     RETURN_IF_ERROR(CoverageFigures(final_coverage, box,
                                     fmt::format("after iteration {}: {} photos", last,
                                                 result.per_iteration.back().total_photos),
@@ -211,6 +260,7 @@ Status WriteScanReport(const ScanOptions& options, const ScanResult& result, con
       "Single-view: inside one photo's frustum and range. Accuracy: the sparse "
       "points' distance to the ground truth; completeness: ground-truth samples within 10 cm "
       "of the preview mesh.\n\n";
+  md += MaterialTable(by_material, last, result.baseline_qgc ? &*result.baseline_qgc : nullptr);
   if (result.baseline_qgc || result.thesis) {
     // Side by side, totals of every flight including the survey.
     struct Row {
