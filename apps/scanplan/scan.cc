@@ -35,6 +35,7 @@ struct ScanArgs {
   int max_iterations = ScanOptions{}.max_iterations;
   std::string method = "default";
   std::string targets = "deficient";
+  double practical_angle_deg = ScanOptions{}.practical_angle_deg;
   double max_flight_time_s = ScanOptions{}.max_flight_time_s;
   double target_coverage = ScanOptions{}.target_coverage;
   double min_coverage_gain = ScanOptions{}.min_coverage_gain;
@@ -102,6 +103,7 @@ Status Run(const ScanArgs& args) {
   options.max_iterations = args.max_iterations;
   options.method = args.method;
   options.uncovered_targets = args.targets == "uncovered";
+  options.practical_angle_deg = args.practical_angle_deg;
   options.max_flight_time_s = args.max_flight_time_s;
   options.target_coverage = args.target_coverage;
   options.min_coverage_gain = args.min_coverage_gain;
@@ -193,6 +195,10 @@ Command RegisterScan(CLI::App& app) {
                   "deficient (the preview's large triangles) or uncovered (also its small ones "
                   "the photos so far do not cover: more photos, more coverage)")
       ->check(CLI::IsMember({"deficient", "uncovered"}))
+      ->capture_default_str();
+  sub->add_option("--practical-angle", args->practical_angle_deg,
+                  "Views' largest angle from a target's normal, degrees (more: more views, more "
+                  "coverage through openings)")
       ->capture_default_str();
   sub->add_option("--max-flight-time-s", args->max_flight_time_s, "Battery: longest flight, s")
       ->capture_default_str();

@@ -40,6 +40,18 @@ using nlohmann::ordered_json;
 
 constexpr std::string_view kScanFormat = "scanplan-scan";
 
+// Where a view may be (not an option): inside the flight region, the ROI
+// grown by the planner's margin; and the view options that are not the
+// defaults (so folders started before an option existed still resume).
+ordered_json ViewsFingerprint(const ScanOptions& options) {
+  ordered_json views = {{"positions", "flight region"}};
+  if (options.uncovered_targets) views["targets"] = "large or not covered";
+  if (options.practical_angle_deg != CameraConeOptions{}.practical_angle_deg) {
+    views["practical_angle_deg"] = options.practical_angle_deg;
+  }
+  return views;
+}
+
 // What a work folder was started with: a folder is resumed only with the
 // same (max_iterations may grow).
 ordered_json Fingerprint(const ScanOptions& options) {
@@ -65,9 +77,7 @@ ordered_json Fingerprint(const ScanOptions& options) {
       {"coverage_of", "ground truth inside the ROI, coverable from positions a flight reaches"},
       // Where a view may be (not an option): inside the flight region, the
       // ROI grown by the planner's margin.
-      {"views", options.uncovered_targets ? ordered_json{{"positions", "flight region"},
-                                                         {"targets", "large or not covered"}}
-                                          : ordered_json{{"positions", "flight region"}}},
+      {"views", ViewsFingerprint(options)},
       {"free_space",
        {{"resolution_m", options.free_space.resolution_m},
         {"stop_short_m", options.free_space.stop_short_m},
@@ -265,6 +275,10 @@ Status ScanOptions::Check() const {
   if (!(clearance_m > 0.0)) {
     return InvalidArgumentError(
         fmt::format("ScanOptions::clearance_m = {} must be > 0 (metres)", clearance_m));
+  }
+  if (!(practical_angle_deg > 0.0 && practical_angle_deg < 90.0)) {
+    return InvalidArgumentError(fmt::format(
+        "ScanOptions::practical_angle_deg = {} must be in (0, 90) (degrees)", practical_angle_deg));
   }
   if (!(point_margin_m >= 0.0) || !std::isfinite(point_margin_m)) {
     return InvalidArgumentError(
@@ -615,7 +629,8 @@ Status ScanRun::Views(int it, bool* any_views) {
         .view_region = space->region.roi,
         .home = hover_,
         .deficiency = {.require_covered = options_.uncovered_targets && !thesis_},
-        .cones = {.clearance_m = options_.clearance_m},
+        .cones = {.practical_angle_deg = options_.practical_angle_deg,
+                  .clearance_m = options_.clearance_m},
         .selection = {
             .method = thesis_ ? ViewSelectionMethod::kThesis : ViewSelectionMethod::kCoverage,
             .seed = options_.seed + static_cast<uint64_t>(it)}};

@@ -59,6 +59,7 @@
 #include "scanplan/recon/ray_free_space.h"
 #include "scanplan/recon/reconstruct.h"
 #include "scanplan/util/status.h"
+#include "scanplan/viewpoints/camera_cones.h"
 
 namespace scanplan {
 
@@ -97,6 +98,12 @@ struct ScanOptions {
   // 1-3 with 214 / 364 / 466 photos, against 81.7 / 89.9 / 92.8 % with
   // 110 / 234 / 257 without it.
   bool uncovered_targets = false;
+  // The views' largest angle from a target's normal, degrees, in (0, 90)
+  // (CameraConeOptions::practical_angle_deg; the coverage allows 60).
+  // Measured on the temple (--targets uncovered, its iteration 3 replanned
+  // from the same iteration 2): 40 gave 97 views and 94.26 %, 50 gave 144
+  // views and 94.97 %, the rooms seen through the arch at a slant.
+  double practical_angle_deg = CameraConeOptions{}.practical_angle_deg;
   // Longest flight one battery allows, s.
   double max_flight_time_s = 1200.0;
   // Stop once this fraction of the coverable surface is covered, (0, 1].

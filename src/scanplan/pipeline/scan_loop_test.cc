@@ -70,6 +70,9 @@ TEST_F(ScanLoopTest, BadOptionsAreNamed) {
   EXPECT_TRUE(options.Check().ok()) << options.Check().ToString();
   options.point_margin_m = -0.5;
   EXPECT_THAT(options.Check().message(), HasSubstr("ScanOptions::point_margin_m = -0.5"));
+  options = BoxScan(dir_ / "box.ply");
+  options.practical_angle_deg = 90;
+  EXPECT_THAT(options.Check().message(), HasSubstr("ScanOptions::practical_angle_deg = 90"));
 }
 
 TEST_F(ScanLoopTest, MissingSceneIsNamedAndNothingIsWritten) {
