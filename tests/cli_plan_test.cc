@@ -99,9 +99,21 @@ TEST_F(CliPlanTest, EveryViewFlownOnceAndEverySegmentKeepsClearance) {
 // --points the flight keeps 2 + 0.5 m from it, so view 0 is out of the zone
 // (--point-margin 0: 2 m, and it is flown).
 TEST_F(CliPlanTest, PointsTheMeshLacksAreKeptClearOfWithTheMargin) {
+  // Seen by three photos (a two-view point would be left out).
   ColmapModel model;
+  ASSERT_TRUE(model.AddCamera(1, viewpoints_test::TestCamera()).ok());
   const Eigen::Vector3d point(15, 5, 0.7);
-  ASSERT_TRUE(model.AddPoint3d({.point3d_id = 1, .xyz = point}).ok());
+  ColmapPoint3d seen{.point3d_id = 1, .xyz = point};
+  for (uint32_t id = 1; id <= 3; ++id) {
+    ASSERT_TRUE(model
+                    .AddImage({.image_id = id,
+                               .name = fmt::format("p{}.jpg", id),
+                               .camera_id = 1,
+                               .points2d = {ColmapPoint2D{}}})
+                    .ok());
+    seen.track.push_back({.image_id = id, .point2d_idx = 0});
+  }
+  ASSERT_TRUE(model.AddPoint3dWithTrack(seen).ok());
   ASSERT_TRUE(WriteColmapModel(model, dir_ / "model", ColmapFormat::kText).ok());
   const std::string points = "--home 20,5,1 --points " + (dir_ / "model").string();
   const CliResult kept = RunCli(Plan(points));

@@ -94,8 +94,8 @@ Status Run(const PlanArgs& args) {
   } else {
     StatusOr<ColmapModel> model = ReadColmapModel(args.points);
     if (!model.ok()) return model.status().WithContext("--points");
-    ASSIGN_OR_RETURN(caster,
-                     RayCaster::Build(ScanPlanningObstacles(mesh, *model, args.point_margin_m)));
+    ASSIGN_OR_RETURN(caster, RayCaster::Build(ScanPlanningObstacles(
+                                 mesh, *model, {.point_margin_m = args.point_margin_m})));
   }
   const Eigen::AlignedBox3d box = mesh.BoundingBox();
 

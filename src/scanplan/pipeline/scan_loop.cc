@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <cmath>
 #include <limits>
 #include <memory>
 #include <nlohmann/json.hpp>
@@ -223,15 +224,22 @@ TriangleMesh ScanTruthInRoi(const TriangleMesh& scene, const Polygon2d& roi) {
 }
 
 TriangleMesh ScanPlanningObstacles(const TriangleMesh& preview, const ColmapModel& model,
-                                   double point_margin_m) {
+                                   const PlanningObstacleOptions& options) {
   TriangleMesh obstacles;
   obstacles.positions = preview.positions;
   obstacles.triangles = preview.triangles;
-  if (point_margin_m > 0.0) {
+  if (options.point_margin_m > 0.0) {
     std::vector<Eigen::Vector3d> points;
     points.reserve(model.points3d.size());
-    for (const auto& [id, point] : model.points3d) points.push_back(point.xyz);
-    obstacles.Append(MakeOctahedra(points, point_margin_m));
+    for (const auto& [id, point] : model.points3d) {
+      if (static_cast<int>(point.track.size()) < options.min_track_length) continue;
+      if (options.clear_column && point.xyz.z() > options.clear_column->z() &&
+          (point.xyz - *options.clear_column).head<2>().norm() < options.column_radius_m) {
+        continue;
+      }
+      points.push_back(point.xyz);
+    }
+    obstacles.Append(MakeOctahedra(points, options.point_margin_m));
   }
   return obstacles;
 }
@@ -565,8 +573,15 @@ StatusOr<std::unique_ptr<ScanRun::PlanningSpace>> ScanRun::BuildPlanningSpace(in
   ASSIGN_OR_RETURN(space->preview,
                    ReadMesh(previous / "preview_mesh.ply", MeshReadOptions{.skip_textures = true}));
   ASSIGN_OR_RETURN(space->model, ReadColmapModel(previous / "sparse"));
+  // The take-off column is clear (CheckSceneSetup; every flight climbs it):
+  // a point that would close it is an outlier (the castle's iteration 1: one
+  // of two photos, 1.6 px, 7 m over home, left no flight anywhere).
+  const PlanningObstacleOptions obstacle_options{
+      .point_margin_m = options_.point_margin_m,
+      .clear_column = options_.home,
+      .column_radius_m = options_.clearance_m + options_.point_margin_m * std::sqrt(3.0)};
   ASSIGN_OR_RETURN(space->caster, RayCaster::Build(ScanPlanningObstacles(
-                                      space->preview, space->model, options_.point_margin_m)));
+                                      space->preview, space->model, obstacle_options)));
   space->region =
       FlightRegion{.roi = FlightRoi(options_.roi, hover_, FlightMargin(options_)),
                    // Planning knows only the preview, not the ground truth.
@@ -651,6 +666,14 @@ Status ScanRun::Views(int it, bool* any_views) {
                                             : CandidatePredicate();
     ASSIGN_OR_RETURN(PlanViewsResult views,
                      PlanViews(space->preview, observed, options_.camera, view_options, flyable));
+    if (views.plan.views.empty() && views.rejected_not_flyable > 0) {
+      // Say why the loop stops: every candidate lies where no flight goes.
+      LogWarning(
+          "scan: iteration {}: none of {} candidate views is where a flight from home reaches "
+          "(the flight zone has {} reachable cells of {} m); the loop stops",
+          it, views.rejected_not_flyable, zone ? zone->num_reachable_cells() : 0,
+          MissionOptions(*space).zone.resolution_m);
+    }
     RETURN_IF_ERROR(WriteViewPlan(views.plan, path));
   }
   RETURN_IF_ERROR(Step(it, "views", done));

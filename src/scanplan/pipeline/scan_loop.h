@@ -208,12 +208,28 @@ struct ScanResult {
 // The folder of iteration `iteration` in a work folder: iter_NN.
 std::filesystem::path ScanIterationDir(const std::filesystem::path& work_dir, int iteration);
 
+// Which of a model's points the flights keep clear of, and how far.
+struct PlanningObstacleOptions {
+  // The octahedra's inradius, metres; 0: no points.
+  double point_margin_m = 0.5;
+  // Points seen in fewer photos are left out: COLMAP's two-view points are
+  // its least certain (0.2 % of the castle's iteration-1 model, and among
+  // them a point floating 7 m over home).
+  int min_track_length = 3;
+  // Points above this point and closer than column_radius_m to its
+  // vertical are left out: the take-off column, which the scene setup
+  // checked clear.
+  std::optional<Eigen::Vector3d> clear_column;
+  double column_radius_m = 0.0;
+};
+
 // What the loop's flights keep r from (ScanOptions::point_margin_m): the
 // preview's triangles (positions and triangles only) and an octahedron of
-// inradius point_margin_m around each of the model's points (none when the
-// margin is 0). Deterministic: the points in the model's id order.
+// inradius point_margin_m around each of the model's points that
+// `options` keeps (none when the margin is 0). Deterministic: the points in
+// the model's id order.
 TriangleMesh ScanPlanningObstacles(const TriangleMesh& preview, const ColmapModel& model,
-                                   double point_margin_m);
+                                   const PlanningObstacleOptions& options);
 
 // The coverage figure's options of a scan (target GSD, clearance, sample
 // spacing and seed): the loop's eval.json and the report's figures use

@@ -132,19 +132,43 @@ TEST(ScanTruthInRoiTest, KeepsTheTrianglesWhoseCentroidIsInside) {
             box.triangles.size());
 }
 
+// A point seen in `views` photos (its track; the images need not exist here).
+ColmapPoint3d PointSeenBy(uint64_t id, const Eigen::Vector3d& xyz, int views) {
+  ColmapPoint3d point{.point3d_id = id, .xyz = xyz};
+  for (int k = 0; k < views; ++k) point.track.push_back({.image_id = static_cast<uint32_t>(k + 1)});
+  return point;
+}
+
 TEST(ScanPlanningObstaclesTest, FlightsKeepTheClearanceFromTheMeshAndMoreFromThePoints) {
-  // The preview: the 10 m cube. The model: one point 5 m above its top,
-  // at (5, 5, 15), which the cube's triangles do not hold.
+  // The preview: the 10 m cube. The model: a point seen 3 times 5 m above
+  // its top, at (5, 5, 15), which the cube's triangles do not hold; one
+  // seen twice; one in the take-off column over (30, 5, 0).
   const TriangleMesh preview = MakeBox(Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(10, 10, 10));
   ColmapModel model;
-  ASSERT_TRUE(model.AddPoint3d({.point3d_id = 7, .xyz = Eigen::Vector3d(5, 5, 15)}).ok());
-  const TriangleMesh without = ScanPlanningObstacles(preview, model, 0.0);
+  ASSERT_TRUE(model.AddPoint3d(PointSeenBy(7, Eigen::Vector3d(5, 5, 15), 3)).ok());
+  ASSERT_TRUE(model.AddPoint3d(PointSeenBy(8, Eigen::Vector3d(5, 5, 25), 2)).ok());
+  ASSERT_TRUE(model.AddPoint3d(PointSeenBy(9, Eigen::Vector3d(31, 5, 8), 5)).ok());
+  const TriangleMesh without = ScanPlanningObstacles(preview, model, {.point_margin_m = 0.0});
   EXPECT_EQ(without.triangles, preview.triangles);
   EXPECT_EQ(without.positions, preview.positions);
-  const TriangleMesh with = ScanPlanningObstacles(preview, model, 0.5);
+  // Points 7 and 9: the two-view point is left out.
+  const TriangleMesh with = ScanPlanningObstacles(preview, model, {.point_margin_m = 0.5});
   ASSERT_TRUE(with.Validate().ok());
-  EXPECT_EQ(with.num_triangles(), preview.num_triangles() + 8);
-  // A horizontal segment 2.3 m from the point (and 7.3 m from the cube)
+  EXPECT_EQ(with.num_triangles(), preview.num_triangles() + 2 * 8);
+  EXPECT_EQ(ScanPlanningObstacles(preview, model, {.point_margin_m = 0.5, .min_track_length = 2})
+                .num_triangles(),
+            preview.num_triangles() + 3 * 8);
+  // The column over (30, 5, 0), 1.5 m wide: point 9 (1 m off it) is left
+  // out; with a 0.9 m column it stays.
+  const PlanningObstacleOptions column{
+      .point_margin_m = 0.5, .clear_column = Eigen::Vector3d(30, 5, 0), .column_radius_m = 1.5};
+  EXPECT_EQ(ScanPlanningObstacles(preview, model, column).num_triangles(),
+            preview.num_triangles() + 8);
+  PlanningObstacleOptions narrow = column;
+  narrow.column_radius_m = 0.9;
+  EXPECT_EQ(ScanPlanningObstacles(preview, model, narrow).num_triangles(),
+            preview.num_triangles() + 2 * 8);
+  // A horizontal segment 2.3 m from point 7 (and 7.3 m from the cube)
   // keeps r = 2 from the mesh alone, not from the point grown by 0.5; one
   // 2.5 m + 0.5 sqrt 3 (the octahedron's vertex) away keeps it from both.
   const StatusOr<std::unique_ptr<RayCaster>> bare = RayCaster::Build(without);
