@@ -76,8 +76,6 @@ ordered_json Fingerprint(const ScanOptions& options) {
       {"max_flight_time_s", options.max_flight_time_s},
       {"coverage_spacing_m", options.coverage_spacing_m},
       {"coverage_of", "ground truth inside the ROI, coverable from positions a flight reaches"},
-      // Where a view may be (not an option): inside the flight region, the
-      // ROI grown by the planner's margin.
       {"views", ViewsFingerprint(options)},
       {"free_space",
        {{"resolution_m", options.free_space.resolution_m},

@@ -84,7 +84,9 @@ struct ScanOptions {
   // (0: the preview mesh alone). The preview mesh lacks thin parts that the
   // sparse points hold (a wall's crest, the keep's eaves): without it
   // flights passed 1.76 m (the castle's iteration 2) and 1.88 m from the
-  // truth with r = 2, each 2.1 to 2.5 m from the nearest point.
+  // truth with r = 2, each 2.1 to 2.5 m from the nearest point; with it
+  // every flight of a fresh castle run kept 2.10 m (95.2 % after
+  // iteration 2), and of the temple's 2.38 m.
   double point_margin_m = 0.5;
   // Iterations after the survey, >= 0.
   int max_iterations = 3;
