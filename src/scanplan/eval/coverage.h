@@ -230,8 +230,8 @@ struct MaterialCoverage {
 // `result` (computed on `mesh`) per material of `mesh`, in material index
 // order, materials without samples left out. A mesh without
 // triangle_materials is all material 0; one without materials names it
-// "material 0". Materials of one name (a scene's texture atlases, "stone_0"
-// and "stone_1", keep their own names) are not merged.
+// "material 0". Rows are per material, not per name: a scene's texture
+// atlases of one style ("stone_0", "stone_1") are rows of their own.
 std::vector<MaterialCoverage> CoverageByMaterial(const CoverageResult& result,
                                                  const TriangleMesh& mesh);
 
