@@ -137,6 +137,8 @@ TEST_F(CliPlanTest, PointsTheMeshLacksAreKeptClearOfWithTheMargin) {
   }
   EXPECT_GE(min_distance, 2.5 - 1e-6);
   EXPECT_EQ(mission->metadata.at("point_margin_m"), 0.5);
+  EXPECT_EQ(mission->metadata.at("edge_extension_m"), 1.5);
+  EXPECT_EQ(mission->metadata.at("point_rise_m"), 1.5);
 
   const CliResult no_margin = RunCli(Plan(points + " --point-margin 0"));
   ASSERT_EQ(no_margin.exit_code, 0) << no_margin.err;
@@ -145,6 +147,12 @@ TEST_F(CliPlanTest, PointsTheMeshLacksAreKeptClearOfWithTheMargin) {
   const CliResult negative = RunCli(Plan(points + " --point-margin -1"));
   EXPECT_EQ(negative.exit_code, 1);
   EXPECT_THAT(negative.err, HasSubstr("--point-margin = -1"));
+  const CliResult bad_extension = RunCli(Plan(points + " --edge-extension -2"));
+  EXPECT_EQ(bad_extension.exit_code, 1);
+  EXPECT_THAT(bad_extension.err, HasSubstr("--edge-extension = -2"));
+  const CliResult bad_rise = RunCli(Plan(points + " --point-rise nan"));
+  EXPECT_EQ(bad_rise.exit_code, 1);
+  EXPECT_THAT(bad_rise.err, HasSubstr("--point-rise"));
   const CliResult missing = RunCli(Plan("--home 20,5,1 --points " + (dir_ / "nope").string()));
   EXPECT_EQ(missing.exit_code, 1);
   EXPECT_THAT(missing.err, HasSubstr("--points"));

@@ -115,7 +115,9 @@ TEST_F(ScanLoopE2eTest, ImprovesCoverageSafelyAndResumesToTheSameFiles) {
   }
   EXPECT_EQ(covered, eval.at("covered_samples").get<int64_t>());
   EXPECT_EQ(coverable, eval.at("coverable_samples").get<int64_t>());
-  EXPECT_NE(Slurp(whole / "report.md").find("## What was missed, by material"), std::string::npos);
+  const std::string report_md = Slurp(whole / "report.md");
+  EXPECT_NE(report_md.find("## What was missed, by material"), std::string::npos);
+  EXPECT_NE(report_md.find("Survey: a nadir lawn-mower at 28 m."), std::string::npos);
 
   // A kill after iteration 1's views: the work folder as the killed process
   // left it (the uninterrupted run's files up to that step, a half-written

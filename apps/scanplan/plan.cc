@@ -36,6 +36,8 @@ struct PlanArgs {
   std::string free_space;
   std::string points;  // a COLMAP model whose points the flight keeps clear of too
   double point_margin_m = ScanOptions{}.point_margin_m;
+  double edge_extension_m = ScanOptions{}.edge_extension_m;
+  double point_rise_m = ScanOptions{}.point_rise_m;
   std::string method = "default";
   std::optional<double> clearance_m;  // default: the views file's
   double resolution_m = FlightZoneOptions{}.resolution_m;
@@ -86,6 +88,14 @@ Status Run(const PlanArgs& args) {
     return InvalidArgumentError(
         fmt::format("--point-margin = {} must be >= 0 metres", args.point_margin_m));
   }
+  if (!(args.edge_extension_m >= 0.0) || !std::isfinite(args.edge_extension_m)) {
+    return InvalidArgumentError(
+        fmt::format("--edge-extension = {} must be >= 0 metres", args.edge_extension_m));
+  }
+  if (!(args.point_rise_m >= 0.0) || !std::isfinite(args.point_rise_m)) {
+    return InvalidArgumentError(
+        fmt::format("--point-rise = {} must be >= 0 metres", args.point_rise_m));
+  }
   // What the flight keeps the clearance from: the mesh, and with --points
   // each of the model's points grown by the margin (scan_loop.h).
   std::unique_ptr<RayCaster> caster;
@@ -94,8 +104,11 @@ Status Run(const PlanArgs& args) {
   } else {
     StatusOr<ColmapModel> model = ReadColmapModel(args.points);
     if (!model.ok()) return model.status().WithContext("--points");
-    ASSIGN_OR_RETURN(caster, RayCaster::Build(ScanPlanningObstacles(
-                                 mesh, *model, {.point_margin_m = args.point_margin_m})));
+    ASSIGN_OR_RETURN(
+        caster, RayCaster::Build(ScanPlanningObstacles(mesh, *model,
+                                                       {.point_margin_m = args.point_margin_m,
+                                                        .edge_extension_m = args.edge_extension_m,
+                                                        .rise_m = args.point_rise_m})));
   }
   const Eigen::AlignedBox3d box = mesh.BoundingBox();
 
@@ -142,6 +155,10 @@ Status Run(const PlanArgs& args) {
       {"points", args.points.empty() ? ordered_json(nullptr) : ordered_json(args.points)},
       {"point_margin_m",
        args.points.empty() ? ordered_json(nullptr) : ordered_json(args.point_margin_m)},
+      {"edge_extension_m",
+       args.points.empty() ? ordered_json(nullptr) : ordered_json(args.edge_extension_m)},
+      {"point_rise_m",
+       args.points.empty() ? ordered_json(nullptr) : ordered_json(args.point_rise_m)},
       {"resolution_m", args.resolution_m},
       {"max_flight_time_s", args.max_flight_time_s},
       {"summary",
@@ -213,6 +230,14 @@ Command RegisterPlan(CLI::App& app) {
                   "plus --point-margin from each point");
   sub->add_option("--point-margin", args->point_margin_m,
                   "With --points: how much farther from a point than from the mesh, m")
+      ->capture_default_str();
+  sub->add_option("--edge-extension", args->edge_extension_m,
+                  "With --points: keep that margin this far past the edges of the points too "
+                  "(a wall's top row), where the surface goes on, m (0: not past them)")
+      ->capture_default_str();
+  sub->add_option("--point-rise", args->point_rise_m,
+                  "With --points: and this far over the points that top their neighbours (a "
+                  "wall's crest), m")
       ->capture_default_str();
   sub->add_option("--method", args->method,
                   "default (Lazy Theta* legs, local-search tour) or thesis (A* legs, MST tour)")

@@ -29,9 +29,12 @@ struct ScanArgs {
   std::string home;
   std::string camera = "sim640";
   double altitude_m = 40.0;
+  std::string survey = "oblique";
   double gsd_m_per_px = ScanOptions{}.target_gsd_m_per_px;
   double clearance_m = ScanOptions{}.clearance_m;
   double point_margin_m = ScanOptions{}.point_margin_m;
+  double edge_extension_m = ScanOptions{}.edge_extension_m;
+  double point_rise_m = ScanOptions{}.point_rise_m;
   int max_iterations = ScanOptions{}.max_iterations;
   std::string method = "default";
   std::string targets = "deficient";
@@ -97,9 +100,12 @@ Status Run(const ScanArgs& args) {
   // Edge photos of a wider margin look past a procedural scene's ground, where
   // there is nothing to match.
   options.survey.margin_footprints = 0.25;
+  options.survey.oblique = args.survey == "oblique";
   options.target_gsd_m_per_px = args.gsd_m_per_px;
   options.clearance_m = args.clearance_m;
   options.point_margin_m = args.point_margin_m;
+  options.edge_extension_m = args.edge_extension_m;
+  options.point_rise_m = args.point_rise_m;
   options.max_iterations = args.max_iterations;
   options.method = args.method;
   options.uncovered_targets = args.targets == "uncovered";
@@ -178,6 +184,12 @@ Command RegisterScan(CLI::App& app) {
   sub->add_option("--camera", args->camera, "Camera MODEL,W,H,params or a preset")
       ->capture_default_str();
   sub->add_option("--altitude", args->altitude_m, "Survey altitude, m")->capture_default_str();
+  sub->add_option("--survey", args->survey,
+                  "oblique (a nadir lawn-mower and four 45 degree passes looking N, E, S and W: "
+                  "points on walls, edges and upright parts, which the first flights keep clear "
+                  "of) or nadir (the lawn-mower only, 4-5 times fewer photos)")
+      ->check(CLI::IsMember({"oblique", "nadir"}))
+      ->capture_default_str();
   sub->add_option("--gsd", args->gsd_m_per_px, "Target GSD on the model, m/px")
       ->capture_default_str();
   sub->add_option("--clearance", args->clearance_m, "Least distance from the model, m")
@@ -185,6 +197,14 @@ Command RegisterScan(CLI::App& app) {
   sub->add_option("--point-margin", args->point_margin_m,
                   "Flights keep the clearance plus this from every model point, m (0: from the "
                   "preview mesh only)")
+      ->capture_default_str();
+  sub->add_option("--edge-extension", args->edge_extension_m,
+                  "And that far past the edges of the points (a wall's top row, a roof's last "
+                  "row), where the surface goes on, m (0: not past them)")
+      ->capture_default_str();
+  sub->add_option("--point-rise", args->point_rise_m,
+                  "And that far over the points that top their neighbours (a wall's points stop "
+                  "below its crest), m")
       ->capture_default_str();
   sub->add_option("--max-iterations", args->max_iterations, "Iterations after the survey")
       ->capture_default_str();

@@ -76,4 +76,35 @@ TriangleMesh MakeOctahedra(std::span<const Eigen::Vector3d> centres, double inra
   return mesh;
 }
 
+TriangleMesh MakeRisingOctahedra(std::span<const Eigen::Vector3d> centres, double inradius,
+                                 double rise) {
+  SCANPLAN_CHECK(std::isfinite(rise) && rise >= 0) << "rise " << rise;
+  if (rise == 0.0) return MakeOctahedra(centres, inradius);
+  SCANPLAN_CHECK(std::isfinite(inradius) && inradius > 0) << "inradius " << inradius;
+  const double a = inradius * std::sqrt(3.0);
+  // 0-3: +x, -x, +y, -y at the centre; 4-7 the same rise higher; 8 the top
+  // apex, 9 the bottom one.
+  const Eigen::Vector3d up(0, 0, rise);
+  const Eigen::Vector3d ring[4] = {{a, 0, 0}, {-a, 0, 0}, {0, a, 0}, {0, -a, 0}};
+  // Counter-clockwise around z: (+x, +y), (+y, -x), (-x, -y), (-y, +x).
+  const int quadrants[4][2] = {{0, 2}, {2, 1}, {1, 3}, {3, 0}};
+  TriangleMesh mesh;
+  mesh.positions.reserve(10 * centres.size());
+  mesh.triangles.reserve(16 * centres.size());
+  for (size_t i = 0; i < centres.size(); ++i) {
+    const int b = static_cast<int>(10 * i);
+    for (const Eigen::Vector3d& r : ring) mesh.positions.push_back(centres[i] + r);
+    for (const Eigen::Vector3d& r : ring) mesh.positions.push_back(centres[i] + r + up);
+    mesh.positions.push_back(centres[i] + up + Eigen::Vector3d(0, 0, a));
+    mesh.positions.push_back(centres[i] - Eigen::Vector3d(0, 0, a));
+    for (const auto& [u, v] : quadrants) {
+      mesh.triangles.emplace_back(b + 4 + u, b + 4 + v, b + 8);  // top
+      mesh.triangles.emplace_back(b + v, b + u, b + 9);          // bottom
+      mesh.triangles.emplace_back(b + u, b + v, b + 4 + v);      // side
+      mesh.triangles.emplace_back(b + u, b + 4 + v, b + 4 + u);
+    }
+  }
+  return mesh;
+}
+
 }  // namespace scanplan

@@ -36,4 +36,13 @@ TriangleMesh MakeLatLongSphere(const Eigen::Vector3d& center, int num_lat, int n
 // inradius must be finite and > 0 (CHECK).
 TriangleMesh MakeOctahedra(std::span<const Eigen::Vector3d> centres, double inradius);
 
+// Each octahedron of MakeOctahedra stretched upward by `rise`: its upper
+// half raised by rise over its lower half, the gap closed by a vertical
+// prism (10 vertices, 16 triangles each: 8 of the ends, 8 of the sides). So
+// every point of the segment centre -> centre + rise z keeps its faces at
+// least the inradius away. rise = 0 is MakeOctahedra. rise must be finite
+// and >= 0 (CHECK).
+TriangleMesh MakeRisingOctahedra(std::span<const Eigen::Vector3d> centres, double inradius,
+                                 double rise);
+
 }  // namespace scanplan

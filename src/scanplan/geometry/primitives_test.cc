@@ -85,5 +85,36 @@ TEST(PrimitivesTest, OctahedraKeepTheirFacesTheInradiusFromTheirCentres) {
   EXPECT_EQ(MakeOctahedra({}, 1.0).num_triangles(), 0u);
 }
 
+TEST(PrimitivesTest, RisingOctahedraKeepTheInradiusFromTheirWholeRise) {
+  const std::vector<Eigen::Vector3d> centres = {{0, 0, 0}, {5, -1, 2}};
+  const double inradius = 0.5, rise = 1.5;
+  const TriangleMesh risen = MakeRisingOctahedra(centres, inradius, rise);
+  ASSERT_TRUE(risen.Validate().ok());
+  EXPECT_EQ(risen.num_vertices(), 20u);
+  EXPECT_EQ(risen.num_triangles(), 32u);
+  EXPECT_TRUE(IsClosedAndOriented(risen));
+  // The octahedron (4/3 a^3) plus a prism over its equator's square (side
+  // a sqrt 2: area 2 a^2) rise high.
+  const double a = inradius * std::sqrt(3.0);
+  EXPECT_NEAR(SignedVolume(risen), 2 * (4.0 / 3.0 * a * a * a + 2 * a * a * rise), 1e-12);
+  for (size_t t = 0; t < risen.num_triangles(); ++t) {
+    const Eigen::Vector3d& centre = centres[t / 16];
+    const Eigen::Vector3d normal = risen.TriangleCross(t).normalized();
+    const Eigen::Vector3d on_face = risen.positions[risen.triangles[t][0]];
+    // Every face plane keeps the inradius or more from every point of the
+    // rise (the sides keep a / sqrt 2 = 1.22 inradius), and the ends' the
+    // inradius exactly from their end.
+    for (const double h : {0.0, 0.5, 1.0, 1.5}) {
+      EXPECT_GE(normal.dot(on_face - centre - Eigen::Vector3d(0, 0, h)), inradius - 1e-12) << t;
+    }
+    if (std::abs(normal.z()) > 0.1) {
+      const double end = normal.z() > 0 ? rise : 0.0;
+      EXPECT_NEAR(normal.dot(on_face - centre - Eigen::Vector3d(0, 0, end)), inradius, 1e-12);
+    }
+  }
+  EXPECT_EQ(MakeRisingOctahedra(centres, inradius, 0.0).triangles,
+            MakeOctahedra(centres, inradius).triangles);
+}
+
 }  // namespace
 }  // namespace scanplan

@@ -9,6 +9,7 @@
 #include <optional>
 #include <system_error>
 
+#include "scanplan/analysis/point_edges.h"
 #include "scanplan/eval/coverage.h"
 #include "scanplan/eval/eval_json.h"
 #include "scanplan/eval/recon_metrics.h"
@@ -29,6 +30,7 @@
 #include "scanplan/sim/flight_check.h"
 #include "scanplan/sim/fly.h"
 #include "scanplan/sim/renderer.h"
+#include "scanplan/util/check.h"
 #include "scanplan/util/log.h"
 #include "scanplan/util/timer.h"
 #include "scanplan/viewpoints/plan_views.h"
@@ -72,6 +74,8 @@ ordered_json Fingerprint(const ScanOptions& options) {
       {"target_gsd_m_per_px", options.target_gsd_m_per_px},
       {"clearance_m", options.clearance_m},
       {"point_margin_m", options.point_margin_m},
+      {"edge_extension_m", options.edge_extension_m},
+      {"point_rise_m", options.point_rise_m},
       {"method", options.method},
       {"max_flight_time_s", options.max_flight_time_s},
       {"coverage_spacing_m", options.coverage_spacing_m},
@@ -230,14 +234,54 @@ TriangleMesh ScanPlanningObstacles(const TriangleMesh& preview, const ColmapMode
     std::vector<Eigen::Vector3d> points;
     points.reserve(model.points3d.size());
     for (const auto& [id, point] : model.points3d) {
-      if (static_cast<int>(point.track.size()) < options.min_track_length) continue;
-      if (options.clear_column && point.xyz.z() > options.clear_column->z() &&
-          (point.xyz - *options.clear_column).head<2>().norm() < options.column_radius_m) {
-        continue;
+      if (static_cast<int>(point.track.size()) >= options.min_track_length) {
+        points.push_back(point.xyz);
       }
-      points.push_back(point.xyz);
     }
-    obstacles.Append(MakeOctahedra(points, options.point_margin_m));
+    // Octahedra whose column (centre to centre + rise) reaches over home's
+    // height inside the take-off column are left out.
+    const auto in_column = [&options](const Eigen::Vector3d& centre, double rise) {
+      return options.clear_column && centre.z() + rise > options.clear_column->z() &&
+             (centre - *options.clear_column).head<2>().norm() < options.column_radius_m;
+    };
+    std::vector<Eigen::Vector3d> tops;
+    std::vector<Eigen::Vector3d> rest;
+    if (options.edge_extension_m > 0.0 || options.rise_m > 0.0) {
+      // The points are finite (a model's) and the options the defaults, so
+      // this cannot fail.
+      const StatusOr<PointEdges> found = FindPointEdges(points);
+      SCANPLAN_CHECK(found.ok()) << found.status().ToString();
+      std::vector<bool> is_top(points.size(), false);
+      if (options.rise_m > 0.0) {
+        for (const size_t i : found->tops) is_top[i] = true;
+      }
+      for (size_t i = 0; i < points.size(); ++i) {
+        if (is_top[i]) {
+          if (!in_column(points[i], options.rise_m)) tops.push_back(points[i]);
+        } else if (!in_column(points[i], 0.0)) {
+          rest.push_back(points[i]);
+        }
+      }
+      const size_t num_rest = rest.size();
+      if (options.edge_extension_m > 0.0) {
+        for (const PointEdge& edge : found->edges) {
+          for (double s = options.point_margin_m; s <= options.edge_extension_m + 1e-9;
+               s += options.point_margin_m) {
+            const Eigen::Vector3d centre = points[edge.index] + s * edge.outward;
+            if (!in_column(centre, 0.0)) rest.push_back(centre);
+          }
+        }
+      }
+      LogDebug("planning obstacles: {} points, {} tops risen {} m, {} edges grown {} octahedra",
+               points.size(), tops.size(), options.rise_m, found->edges.size(),
+               rest.size() - num_rest);
+    } else {
+      for (const Eigen::Vector3d& p : points) {
+        if (!in_column(p, 0.0)) rest.push_back(p);
+      }
+    }
+    obstacles.Append(MakeRisingOctahedra(tops, options.point_margin_m, options.rise_m));
+    obstacles.Append(MakeOctahedra(rest, options.point_margin_m));
   }
   return obstacles;
 }
@@ -289,6 +333,14 @@ Status ScanOptions::Check() const {
   if (!(point_margin_m >= 0.0) || !std::isfinite(point_margin_m)) {
     return InvalidArgumentError(
         fmt::format("ScanOptions::point_margin_m = {} must be >= 0 (metres)", point_margin_m));
+  }
+  if (!(edge_extension_m >= 0.0) || !std::isfinite(edge_extension_m)) {
+    return InvalidArgumentError(
+        fmt::format("ScanOptions::edge_extension_m = {} must be >= 0 (metres)", edge_extension_m));
+  }
+  if (!(point_rise_m >= 0.0) || !std::isfinite(point_rise_m)) {
+    return InvalidArgumentError(
+        fmt::format("ScanOptions::point_rise_m = {} must be >= 0 (metres)", point_rise_m));
   }
   if (max_iterations < 0 || max_iterations > 100) {
     return InvalidArgumentError(
@@ -577,7 +629,9 @@ StatusOr<std::unique_ptr<ScanRun::PlanningSpace>> ScanRun::BuildPlanningSpace(in
   const PlanningObstacleOptions obstacle_options{
       .point_margin_m = options_.point_margin_m,
       .clear_column = options_.home,
-      .column_radius_m = options_.clearance_m + options_.point_margin_m * std::sqrt(3.0)};
+      .column_radius_m = options_.clearance_m + options_.point_margin_m * std::sqrt(3.0),
+      .edge_extension_m = options_.edge_extension_m,
+      .rise_m = options_.point_rise_m};
   ASSIGN_OR_RETURN(space->caster, RayCaster::Build(ScanPlanningObstacles(
                                       space->preview, space->model, obstacle_options)));
   space->region =

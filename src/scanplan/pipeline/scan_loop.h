@@ -72,7 +72,11 @@ struct ScanOptions {
   Eigen::Vector3d home = Eigen::Vector3d::Zero();
   // The camera of every photo.
   Camera camera;
-  // The initial survey (altitude or GSD, overlaps).
+  // The initial survey (altitude or GSD, overlaps). `scanplan scan` adds the
+  // four oblique passes by default (--survey): they give the first model
+  // points on walls and edges, which iteration 1's flights keep clear of
+  // (the temple's roof edges: 130 points within 0.5 m, not 45; the boat's
+  // mast: 2 points, and its iteration 1 kept 2.16 m from it, not 1.64 m).
   SurveyOptions survey;
   // Ground sample distance wanted on the model, metres per pixel, > 0.
   double target_gsd_m_per_px = 0.02;
@@ -88,6 +92,20 @@ struct ScanOptions {
   // every flight of a fresh castle run kept 2.10 m (95.2 % after
   // iteration 2), and of the temple's 2.38 m.
   double point_margin_m = 0.5;
+  // And past the edges of the points (a wall's top row, a roof's last row:
+  // analysis/point_edges.h), out to this far, metres, >= 0 (0: not past
+  // them; PlanningObstacleOptions::edge_extension_m). The points stop short
+  // of a surface's edge: with the margin alone a flight passed 1.76 m from
+  // the temple's roof edge (nearest point 2.89 m; nadir survey) and one
+  // 1.76 m from the castle's parapet (2.72 m; oblique survey).
+  double edge_extension_m = 1.5;
+  // And this far over the points that top their neighbours (a wall's top
+  // row, a parapet's last points: PlanningObstacleOptions::rise_m), metres,
+  // >= 0 (0: not over them). With the edges alone a flight of the castle
+  // passed 1.89 m from the parapet's inner crest, 1.33 m over its nearest
+  // point (that point's neighbours lie on the wall walk, so its plane is
+  // level and the parapet's rise no edge).
+  double point_rise_m = 1.5;
   // Iterations after the survey, >= 0.
   int max_iterations = 3;
   // "default" or "thesis" (the thesis's choices for views and flights).
@@ -218,18 +236,31 @@ struct PlanningObstacleOptions {
   // its least certain (0.2 % of the castle's iteration-1 model, and among
   // them a point floating 7 m over home).
   int min_track_length = 3;
-  // Points above this point and closer than column_radius_m to its
-  // vertical are left out: the take-off column, which the scene setup
-  // checked clear.
+  // Octahedra reaching over this point's height closer than
+  // column_radius_m to its vertical are left out: the take-off column,
+  // which the scene setup checked clear.
   std::optional<Eigen::Vector3d> clear_column;
   double column_radius_m = 0.0;
+  // Past the edges of the kept points (analysis/point_edges.h: a wall's top
+  // row, a roof's last row), more octahedra out to this distance, one every
+  // point_margin_m along the way the surface goes on, metres; 0: none. The
+  // true surface was measured 1.2-1.4 m past the last points.
+  double edge_extension_m = 1.5;
+  // The octahedra of the tops (analysis/point_edges.h: points whose
+  // neighbours lie below them) stretched this far upward
+  // (MakeRisingOctahedra), metres; 0: not stretched. A wall's points stop
+  // below its crest.
+  double rise_m = 1.5;
 };
 
 // What the loop's flights keep r from (ScanOptions::point_margin_m): the
-// preview's triangles (positions and triangles only) and an octahedron of
-// inradius point_margin_m around each of the model's points that
-// `options` keeps (none when the margin is 0). Deterministic: the points in
-// the model's id order.
+// preview's triangles (positions and triangles only), an octahedron of
+// inradius point_margin_m around each of the model's points that `options`
+// keeps (risen by rise_m over the tops), and past the edge points among
+// them octahedra at point_margin_m, 2 point_margin_m, ... up to
+// edge_extension_m outward (none of these when the margin is 0). Edges and
+// tops are judged among the points seen often enough, before the take-off
+// column is cleared. Deterministic: the points in the model's id order.
 TriangleMesh ScanPlanningObstacles(const TriangleMesh& preview, const ColmapModel& model,
                                    const PlanningObstacleOptions& options);
 

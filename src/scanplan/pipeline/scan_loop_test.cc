@@ -6,6 +6,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <memory>
 
 #include "scanplan/geometry/primitives.h"
@@ -70,6 +71,9 @@ TEST_F(ScanLoopTest, BadOptionsAreNamed) {
   EXPECT_TRUE(options.Check().ok()) << options.Check().ToString();
   options.point_margin_m = -0.5;
   EXPECT_THAT(options.Check().message(), HasSubstr("ScanOptions::point_margin_m = -0.5"));
+  options = BoxScan(dir_ / "box.ply");
+  options.edge_extension_m = std::numeric_limits<double>::infinity();
+  EXPECT_THAT(options.Check().message(), HasSubstr("ScanOptions::edge_extension_m = inf"));
   options = BoxScan(dir_ / "box.ply");
   options.practical_angle_deg = 90;
   EXPECT_THAT(options.Check().message(), HasSubstr("ScanOptions::practical_angle_deg = 90"));
@@ -182,6 +186,52 @@ TEST(ScanPlanningObstaclesTest, FlightsKeepTheClearanceFromTheMeshAndMoreFromThe
   EXPECT_TRUE((*grown)->SegmentKeepsClearance(a + up, b + up, 2.0));
   // The cube still counts: 1.9 m above its top is too close.
   EXPECT_FALSE((*grown)->SegmentKeepsClearance({-5, 2, 11.9}, {15, 2, 11.9}, 2.0));
+}
+
+TEST(ScanPlanningObstaclesTest, TheMarginGoesOnPastTheEdgesAndOverTheTopsOfThePoints) {
+  // A wall of points in the plane x = 0, 4 m by 4 m, 0.25 m apart, each seen
+  // 3 times; the preview (a box far off) lacks it. Its 64 border points are
+  // edges and its top row's 17 are tops (analysis/point_edges.h).
+  const TriangleMesh preview = MakeBox(Eigen::Vector3d(20, 20, 0), Eigen::Vector3d(21, 21, 1));
+  ColmapModel model;
+  uint64_t id = 1;
+  for (int j = 0; j <= 16; ++j) {
+    for (int i = 0; i <= 16; ++i) {
+      ASSERT_TRUE(
+          model.AddPoint3d(PointSeenBy(id++, Eigen::Vector3d(0, 0.25 * i, 0.25 * j), 3)).ok());
+    }
+  }
+  const TriangleMesh bare = ScanPlanningObstacles(
+      preview, model, {.point_margin_m = 0.5, .edge_extension_m = 0.0, .rise_m = 0.0});
+  const TriangleMesh past = ScanPlanningObstacles(
+      preview, model, {.point_margin_m = 0.5, .edge_extension_m = 1.5, .rise_m = 0.0});
+  const TriangleMesh over = ScanPlanningObstacles(
+      preview, model, {.point_margin_m = 0.5, .edge_extension_m = 0.0, .rise_m = 1.5});
+  const TriangleMesh both = ScanPlanningObstacles(preview, model, {.point_margin_m = 0.5});
+  EXPECT_EQ(bare.num_triangles(), preview.num_triangles() + 289 * 8);
+  // 1.5 m past each edge point, one octahedron every 0.5 m: 3 each.
+  EXPECT_EQ(past.num_triangles(), preview.num_triangles() + (289 + 64 * 3) * 8);
+  // A risen octahedron has 16 triangles.
+  EXPECT_EQ(over.num_triangles(), preview.num_triangles() + 272 * 8 + 17 * 16);
+  EXPECT_EQ(both.num_triangles(), preview.num_triangles() + (272 + 64 * 3) * 8 + 17 * 16);
+  std::vector<std::unique_ptr<RayCaster>> casters;
+  for (const TriangleMesh* mesh : {&bare, &past, &over, &both}) {
+    StatusOr<std::unique_ptr<RayCaster>> caster = RayCaster::Build(*mesh);
+    ASSERT_TRUE(caster.ok()) << caster.status().ToString();
+    casters.push_back(std::move(*caster));
+  }
+  // 3 m over the top row: 2.13 m from its octahedra (their top vertices
+  // 0.87 m up), 0.63 m from the ones 1.5 m further up, either way.
+  const Eigen::Vector3d a(0, 1, 7), b(0, 3, 7);
+  EXPECT_TRUE(casters[0]->SegmentKeepsClearance(a, b, 2.0));
+  for (int k = 1; k < 4; ++k) EXPECT_FALSE(casters[k]->SegmentKeepsClearance(a, b, 2.0)) << k;
+  // Beside the wall's middle nothing changes: 2.9 m from the points, 2.03 m
+  // from their octahedra.
+  const Eigen::Vector3d c(2.9, 0.5, 2), d(2.9, 3.5, 2);
+  for (int k = 0; k < 4; ++k) {
+    EXPECT_TRUE(casters[k]->SegmentKeepsClearance(c, d, 2.0)) << k;
+    EXPECT_FALSE(casters[k]->SegmentKeepsClearance(c, d, 2.1)) << k;
+  }
 }
 
 }  // namespace

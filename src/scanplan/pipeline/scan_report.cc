@@ -243,6 +243,15 @@ Status WriteScanReport(const ScanOptions& options, const ScanResult& result, con
           ? fmt::format("; views up to {:g} degrees from a target's normal",
                         options.practical_angle_deg)
           : "");
+  md += fmt::format("Survey: a nadir lawn-mower{}{}.\n\n",
+                    options.survey.oblique
+                        ? fmt::format(" and four oblique passes (gimbal {:g} degrees, "
+                                      "looking N, E, S and W)",
+                                      options.survey.oblique_pitch_deg)
+                        : "",
+                    options.survey.altitude_m
+                        ? fmt::format(" at {:g} m", *options.survey.altitude_m)
+                        : fmt::format(" at {:g} m/px", options.survey.gsd_m_per_px.value_or(0.0)));
   md += "## Iterations\n\n";
   md +=
       "| iteration | new photos | photos | flights | length (m) | time (min) | min clearance to "
