@@ -226,7 +226,8 @@ Command RegisterScan(CLI::App& app) {
                   "Stop when this fraction of the coverable surface is covered")
       ->capture_default_str();
   sub->add_option("--min-coverage-gain", args->min_coverage_gain,
-                  "Stop when an iteration adds less coverage than this fraction")
+                  "Stop when an iteration newly covers less than this fraction of the coverable "
+                  "surface")
       ->capture_default_str();
   sub->add_option("--max-features", args->max_features, "SIFT features per photo (COLMAP)")
       ->capture_default_str();

@@ -467,6 +467,8 @@ StatusOr<ScanIteration> ParseIteration(ordered_json json, const fs::path& path) 
     it.min_clearance_m = flight.Number("min_clearance_m", std::numeric_limits<double>::quiet_NaN());
     FieldReader coverage(sub("coverage"), r.Path("coverage"), source);
     it.covered_of_coverable = coverage.Number("covered_of_coverable");
+    it.covered_area_m2 = coverage.Number("covered_area_m2");
+    it.coverable_area_m2 = coverage.Number("coverable_area_m2");
     it.single_view_of_coverable = coverage.Number("single_view_of_coverable");
     it.seen_of_coverable = coverage.Number("seen_of_coverable");
     FieldReader model(sub("model"), r.Path("model"), source);
@@ -907,10 +909,22 @@ StatusOr<ScanResult> ScanRun::Run() {
       result_.stopped = "target coverage met";
       break;
     }
-    if (it > 0 && coverage - result_.per_iteration[it - 1].covered_of_coverable <
-                      options_.min_coverage_gain) {
-      result_.stopped = "coverage stopped improving";
-      break;
+    // The surface this iteration newly covered, as a share of the
+    // coverable: the covered share itself can fall, as new photos show
+    // surface the candidate positions had missed (eval/coverage.h,
+    // coverable_only_by_views); the temple's iteration 2 covered 166 more
+    // samples and its share fell from 94.81 to 94.25 %.
+    if (it > 0) {
+      const ScanIteration& before = result_.per_iteration[it - 1];
+      const ScanIteration& now = result_.per_iteration.back();
+      const double gain =
+          now.coverable_area_m2 > 0.0
+              ? (now.covered_area_m2 - before.covered_area_m2) / now.coverable_area_m2
+              : 0.0;
+      if (gain < options_.min_coverage_gain) {
+        result_.stopped = "coverage stopped improving";
+        break;
+      }
     }
   }
   if (options_.baseline_qgc) {

@@ -29,8 +29,8 @@
 //
 // Stopping. After each iteration's reconstruction the loop stops when the
 // simulator's coverage of the ground truth (eval/coverage.h, at the target
-// GSD) reaches target_coverage, when it grew by less than
-// min_coverage_gain since the previous iteration, when view planning finds
+// GSD) reaches target_coverage, when the iteration newly covered less than
+// min_coverage_gain of the coverable surface, when view planning finds
 // nothing left to photograph, or after max_iterations. The coverage tests
 // use the ground truth, which only the simulator has; on a real site the
 // last two rules remain.
@@ -128,7 +128,8 @@ struct ScanOptions {
   double max_flight_time_s = 1200.0;
   // Stop once this fraction of the coverable surface is covered, (0, 1].
   double target_coverage = 0.95;
-  // Stop when an iteration adds less than this fraction of coverage, [0, 1).
+  // Stop when an iteration newly covers less than this fraction of the
+  // coverable surface, [0, 1).
   double min_coverage_gain = 0.005;
   // Spacing of the ground-truth samples of the coverage figure, metres, > 0
   // (0.25: the castle's 45,000 m^2 are 724,000 samples, 2-3 s).
@@ -184,6 +185,8 @@ struct ScanIteration {
   double covered_of_coverable = 0.0;
   double single_view_of_coverable = 0.0;
   double seen_of_coverable = 0.0;
+  double covered_area_m2 = 0.0;
+  double coverable_area_m2 = 0.0;
   // The reconstruction of every photo so far against the ground truth:
   // sparse points' accuracy, preview mesh's completeness at 5 and 10 cm.
   int64_t points = 0;
