@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <memory>
@@ -264,10 +265,15 @@ TriangleMesh ScanPlanningObstacles(const TriangleMesh& preview, const ColmapMode
       }
       const size_t num_rest = rest.size();
       if (options.edge_extension_m > 0.0) {
+        // One octahedron every point_margin_m, at most 8 per edge point (a
+        // tiny margin would otherwise make millions).
+        const int steps = std::clamp(
+            static_cast<int>(std::ceil(options.edge_extension_m / options.point_margin_m - 1e-9)),
+            1, 8);
+        const double step = options.edge_extension_m / steps;
         for (const PointEdge& edge : found->edges) {
-          for (double s = options.point_margin_m; s <= options.edge_extension_m + 1e-9;
-               s += options.point_margin_m) {
-            const Eigen::Vector3d centre = points[edge.index] + s * edge.outward;
+          for (int k = 1; k <= steps; ++k) {
+            const Eigen::Vector3d centre = points[edge.index] + (k * step) * edge.outward;
             if (!in_column(centre, 0.0)) rest.push_back(centre);
           }
         }

@@ -246,7 +246,8 @@ struct PlanningObstacleOptions {
   double column_radius_m = 0.0;
   // Past the edges of the kept points (analysis/point_edges.h: a wall's top
   // row, a roof's last row), more octahedra out to this distance, one every
-  // point_margin_m along the way the surface goes on, metres; 0: none. The
+  // point_margin_m (at most 8) along the way the surface goes on, metres; 0:
+  // none. The
   // true surface was measured 1.2-1.4 m past the last points.
   double edge_extension_m = 1.5;
   // The octahedra of the tops (analysis/point_edges.h: points whose
@@ -261,9 +262,9 @@ struct PlanningObstacleOptions {
 // inradius point_margin_m around each of the model's points that `options`
 // keeps (risen by rise_m over the tops), and past the edge points among
 // them octahedra at point_margin_m, 2 point_margin_m, ... up to
-// edge_extension_m outward (none of these when the margin is 0). Edges and
-// tops are judged among the points seen often enough, before the take-off
-// column is cleared. Deterministic: the points in the model's id order.
+// edge_extension_m outward (at most 8, evenly spaced) (none of these when the margin is 0). Edges
+// and tops are judged among the points seen often enough, before the take-off column is cleared.
+// Deterministic: the points in the model's id order.
 TriangleMesh ScanPlanningObstacles(const TriangleMesh& preview, const ColmapModel& model,
                                    const PlanningObstacleOptions& options);
 

@@ -211,6 +211,10 @@ TEST(ScanPlanningObstaclesTest, TheMarginGoesOnPastTheEdgesAndOverTheTopsOfThePo
   EXPECT_EQ(bare.num_triangles(), preview.num_triangles() + 289 * 8);
   // 1.5 m past each edge point, one octahedron every 0.5 m: 3 each.
   EXPECT_EQ(past.num_triangles(), preview.num_triangles() + (289 + 64 * 3) * 8);
+  // A 1 cm margin: 8 octahedra per edge point, not 150.
+  EXPECT_EQ(ScanPlanningObstacles(preview, model, {.point_margin_m = 0.01, .rise_m = 0.0})
+                .num_triangles(),
+            preview.num_triangles() + (289 + 64 * 8) * 8);
   // A risen octahedron has 16 triangles.
   EXPECT_EQ(over.num_triangles(), preview.num_triangles() + 272 * 8 + 17 * 16);
   EXPECT_EQ(both.num_triangles(), preview.num_triangles() + (272 + 64 * 3) * 8 + 17 * 16);
