@@ -3,8 +3,8 @@
 #include <fmt/format.h>
 
 #include <Eigen/Eigenvalues>
-#include <array>
 #include <cmath>
+#include <vector>
 
 #include "scanplan/geometry/point_kd_tree.h"
 
@@ -54,25 +54,23 @@ StatusOr<PointEdges> FindPointEdges(std::span<const Eigen::Vector3d> points,
   for (size_t i = 0; i < copy.size(); ++i) {
     const Eigen::Vector3d& p = copy[i];
     const size_t n = tree.knnSearch(p.data(), k, found.data(), squared.data());
-    Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+    // The neighbours within reach, the point itself left out.
+    std::vector<Eigen::Vector3d> near;
     double distance_sum = 0.0;
-    int count = 0;
     for (size_t j = 0; j < n; ++j) {
       if (found[j] == i || squared[j] > max_squared) continue;
-      sum += copy[found[j]];
+      near.push_back(copy[found[j]]);
       distance_sum += std::sqrt(squared[j]);
-      ++count;
     }
+    const int count = static_cast<int>(near.size());
     if (count < options.min_neighbours || distance_sum <= 0.0) continue;
-    const Eigen::Vector3d centroid = sum / count;
+    Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
+    for (const Eigen::Vector3d& q : near) centroid += q;
+    centroid /= count;
     const double mean_distance = distance_sum / count;
     if (p.z() - centroid.z() >= options.min_shift * mean_distance) result.tops.push_back(i);
     Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero();
-    for (size_t j = 0; j < n; ++j) {
-      if (found[j] == i || squared[j] > max_squared) continue;
-      const Eigen::Vector3d d = copy[found[j]] - centroid;
-      covariance += d * d.transpose();
-    }
+    for (const Eigen::Vector3d& q : near) covariance += (q - centroid) * (q - centroid).transpose();
     // Eigenvalues ascending: the first eigenvector is the normal.
     const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> solver(covariance);
     const Eigen::Vector3d normal = solver.eigenvectors().col(0);
