@@ -118,6 +118,9 @@ TEST_F(ScanLoopE2eTest, ImprovesCoverageSafelyAndResumesToTheSameFiles) {
   const std::string report_md = Slurp(whole / "report.md");
   EXPECT_NE(report_md.find("## What was missed, by material"), std::string::npos);
   EXPECT_NE(report_md.find("Survey: a nadir lawn-mower at 28 m."), std::string::npos);
+  EXPECT_NE(report_md.find("views up to 40 degrees from a target's normal, 55 for a target with "
+                           "fewer than two flyable views there."),
+            std::string::npos);
 
   // A kill after iteration 1's views: the work folder as the killed process
   // left it (the uninterrupted run's files up to that step, a half-written

@@ -39,6 +39,7 @@ struct ScanArgs {
   std::string method = "default";
   std::string targets = "deficient";
   double practical_angle_deg = ScanOptions{}.practical_angle_deg;
+  double wide_angle_deg = ScanOptions{}.wide_angle_deg;
   double max_flight_time_s = ScanOptions{}.max_flight_time_s;
   double target_coverage = ScanOptions{}.target_coverage;
   double min_coverage_gain = ScanOptions{}.min_coverage_gain;
@@ -110,6 +111,7 @@ Status Run(const ScanArgs& args) {
   options.method = args.method;
   options.uncovered_targets = args.targets == "uncovered";
   options.practical_angle_deg = args.practical_angle_deg;
+  options.wide_angle_deg = args.wide_angle_deg;
   options.max_flight_time_s = args.max_flight_time_s;
   options.target_coverage = args.target_coverage;
   options.min_coverage_gain = args.min_coverage_gain;
@@ -219,6 +221,11 @@ Command RegisterScan(CLI::App& app) {
   sub->add_option("--practical-angle", args->practical_angle_deg,
                   "Views' largest angle from a target's normal, degrees (more: more views, more "
                   "coverage through openings)")
+      ->capture_default_str();
+  sub->add_option("--wide-angle", args->wide_angle_deg,
+                  "A target with fewer than two flyable views within the practical angle takes "
+                  "them from this wider cone: walls seen only through a doorway, degrees (at or "
+                  "below --practical-angle: off)")
       ->capture_default_str();
   sub->add_option("--max-flight-time-s", args->max_flight_time_s, "Battery: longest flight, s")
       ->capture_default_str();

@@ -43,6 +43,7 @@ struct ViewsArgs {
   std::string target = "deficient";
   double max_edge_m = DeficiencyOptions{}.max_edge_length_m;
   double practical_angle_deg = CameraConeOptions{}.practical_angle_deg;
+  double wide_angle_deg = PlanViewsOptions{}.wide_angle_deg;
   int sphere_points = CameraConeOptions{}.num_sphere_points;
   int max_samples = ViewSelectionOptions{}.max_samples_per_target;
   double epsilon_m = DbscanOptions{}.epsilon_m;
@@ -90,6 +91,7 @@ Status Run(const ViewsArgs& args) {
       .target_all = target_all,
       .roi = roi,
       .home = home,
+      .wide_angle_deg = args.wide_angle_deg,
       .deficiency = {.max_edge_length_m = args.max_edge_m,
                      .require_covered = args.target == "uncovered"},
       .dbscan = {.epsilon_m = args.epsilon_m,
@@ -204,6 +206,10 @@ Command RegisterViews(CLI::App& app) {
       ->capture_default_str();
   sub->add_option("--practical-angle", args->practical_angle_deg,
                   "Views within this angle of a cluster's normal, degrees")
+      ->capture_default_str();
+  sub->add_option("--wide-angle", args->wide_angle_deg,
+                  "A cluster with fewer than two feasible views within the practical angle takes "
+                  "them from this wider cone, degrees (at or below --practical-angle: off)")
       ->capture_default_str();
   sub->add_option("--epsilon", args->epsilon_m, "DBSCAN radius, m")->capture_default_str();
   sub->add_option("--min-points", args->min_points, "DBSCAN MinPoints")->capture_default_str();

@@ -55,6 +55,11 @@ ordered_json ViewsFingerprint(const ScanOptions& options) {
   if (options.practical_angle_deg != CameraConeOptions{}.practical_angle_deg) {
     views["practical_angle_deg"] = options.practical_angle_deg;
   }
+  // Always written when on: folders started before it existed planned
+  // without it, and are refused rather than mixed.
+  if (options.method != "thesis" && options.wide_angle_deg > options.practical_angle_deg) {
+    views["wide_angle_deg"] = options.wide_angle_deg;
+  }
   return views;
 }
 
@@ -335,6 +340,10 @@ Status ScanOptions::Check() const {
   if (!(practical_angle_deg > 0.0 && practical_angle_deg < 90.0)) {
     return InvalidArgumentError(fmt::format(
         "ScanOptions::practical_angle_deg = {} must be in (0, 90) (degrees)", practical_angle_deg));
+  }
+  if (!(wide_angle_deg > 0.0 && wide_angle_deg < 90.0)) {
+    return InvalidArgumentError(fmt::format(
+        "ScanOptions::wide_angle_deg = {} must be in (0, 90) (degrees)", wide_angle_deg));
   }
   if (!(point_margin_m >= 0.0) || !std::isfinite(point_margin_m)) {
     return InvalidArgumentError(
@@ -703,6 +712,8 @@ Status ScanRun::Views(int it, bool* any_views) {
         // castle's iteration 3 this took coverage from 93.5 % to 95.7 %.
         .view_region = space->region.roi,
         .home = hover_,
+        // The thesis keeps to its practical angle.
+        .wide_angle_deg = thesis_ ? options_.practical_angle_deg : options_.wide_angle_deg,
         .deficiency = {.require_covered = options_.uncovered_targets && !thesis_},
         .cones = {.practical_angle_deg = options_.practical_angle_deg,
                   .clearance_m = options_.clearance_m},

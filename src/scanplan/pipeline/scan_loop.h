@@ -60,6 +60,7 @@
 #include "scanplan/recon/reconstruct.h"
 #include "scanplan/util/status.h"
 #include "scanplan/viewpoints/camera_cones.h"
+#include "scanplan/viewpoints/plan_views.h"
 
 namespace scanplan {
 
@@ -124,6 +125,11 @@ struct ScanOptions {
   // from the same iteration 2): 40 gave 97 views and 94.26 %, 50 gave 144
   // views and 94.97 %, the rooms seen through the arch at a slant.
   double practical_angle_deg = CameraConeOptions{}.practical_angle_deg;
+  // A target with fewer than two flyable views inside the practical angle
+  // takes those of this wider cone (PlanViewsOptions::wide_angle_deg; the
+  // default method only). Degrees, in (0, 90); at or below the practical
+  // angle: off.
+  double wide_angle_deg = PlanViewsOptions{}.wide_angle_deg;
   // Longest flight one battery allows, s.
   double max_flight_time_s = 1200.0;
   // Stop once this fraction of the coverable surface is covered, (0, 1].

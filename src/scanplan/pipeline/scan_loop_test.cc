@@ -77,6 +77,9 @@ TEST_F(ScanLoopTest, BadOptionsAreNamed) {
   options = BoxScan(dir_ / "box.ply");
   options.practical_angle_deg = 90;
   EXPECT_THAT(options.Check().message(), HasSubstr("ScanOptions::practical_angle_deg = 90"));
+  options = BoxScan(dir_ / "box.ply");
+  options.wide_angle_deg = 0;
+  EXPECT_THAT(options.Check().message(), HasSubstr("ScanOptions::wide_angle_deg = 0"));
 }
 
 TEST_F(ScanLoopTest, MissingSceneIsNamedAndNothingIsWritten) {

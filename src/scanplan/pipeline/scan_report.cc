@@ -233,15 +233,17 @@ Status WriteScanReport(const ScanOptions& options, const ScanResult& result, con
   const ScanIteration& final_it = result.per_iteration.back();
   md += fmt::format(
       "{} photos in {} iteration{} after the survey; stopped: {}. Coverage of the coverable "
-      "surface at {:g} m/px: **{} %** (target {} %). Method: {}{}{}.\n\n",
+      "surface at {:g} m/px: **{} %** (target {} %). Method: {}{}; views up to {:g} degrees "
+      "from a target's normal{}.\n\n",
       result.photos, result.iterations, result.iterations == 1 ? "" : "s", result.stopped,
       options.target_gsd_m_per_px, Percent(final_it.covered_of_coverable),
       Percent(options.target_coverage), options.method,
       options.uncovered_targets ? "; targets: the preview's large triangles and those not covered"
                                 : "",
-      options.practical_angle_deg != CameraConeOptions{}.practical_angle_deg
-          ? fmt::format("; views up to {:g} degrees from a target's normal",
-                        options.practical_angle_deg)
+      options.practical_angle_deg,
+      options.method != "thesis" && options.wide_angle_deg > options.practical_angle_deg
+          ? fmt::format(", {:g} for a target with fewer than two flyable views there",
+                        options.wide_angle_deg)
           : "");
   md += fmt::format("Survey: a nadir lawn-mower{}{}.\n\n",
                     options.survey.oblique

@@ -17,6 +17,31 @@ namespace {
 
 using nlohmann::ordered_json;
 
+// Drops the candidates `flyable` refuses (none without it), keeping the
+// order; returns how many it dropped.
+int KeepFlyable(const CandidatePredicate& flyable, std::vector<CandidateView>* candidates) {
+  if (!flyable) return 0;
+  const int64_t n = static_cast<int64_t>(candidates->size());
+  std::vector<char> keep(candidates->size());
+#pragma omp parallel for schedule(dynamic, 256)
+  for (int64_t i = 0; i < n; ++i) keep[i] = flyable((*candidates)[i].position) ? 1 : 0;
+  std::vector<CandidateView> kept;
+  kept.reserve(candidates->size());
+  for (int64_t i = 0; i < n; ++i) {
+    if (keep[i] != 0) kept.push_back(std::move((*candidates)[i]));
+  }
+  const int dropped = static_cast<int>(n - static_cast<int64_t>(kept.size()));
+  *candidates = std::move(kept);
+  return dropped;
+}
+
+std::vector<int> CandidatesPerTarget(const std::vector<CandidateView>& candidates,
+                                     size_t num_targets) {
+  std::vector<int> count(num_targets, 0);
+  for (const CandidateView& view : candidates) ++count[view.target];
+  return count;
+}
+
 // A distinct, stable colour per cluster (golden-ratio hue steps).
 Eigen::Vector3f ClusterColor(int cluster) {
   if (cluster < 0) return Eigen::Vector3f(0.4f, 0.4f, 0.4f);
@@ -70,6 +95,12 @@ Status PlanViewsOptions::Check() const {
     return InvalidArgumentError(fmt::format(
         "PlanViewsOptions::target_gsd_m_per_px = {} must be > 0 and finite (metres per pixel)",
         target_gsd_m_per_px));
+  }
+  if (!(wide_angle_deg > 0.0 && wide_angle_deg < 90.0)) {
+    return InvalidArgumentError(fmt::format(
+        "PlanViewsOptions::wide_angle_deg = {} must be in (0, 90) degrees (at or below the "
+        "practical angle: off)",
+        wide_angle_deg));
   }
   RETURN_IF_ERROR(dbscan.Check());
   RETURN_IF_ERROR(cones.Check());
@@ -169,24 +200,46 @@ StatusOr<PlanViewsResult> PlanViews(const std::variant<TriangleMesh, PointCloud>
   const Polygon2d& view_region = o.view_region.vertices.empty() ? o.roi : o.view_region;
   ASSIGN_OR_RETURN(std::vector<CandidateView> candidates,
                    CameraCones(view_targets, camera, *caster, view_region, o.cones, &cone_stats));
-  if (flyable) {
-    std::vector<char> keep(candidates.size());
-    const int64_t n = static_cast<int64_t>(candidates.size());
-#pragma omp parallel for schedule(dynamic, 256)
-    for (int64_t i = 0; i < n; ++i) keep[i] = flyable(candidates[i].position) ? 1 : 0;
-    std::vector<CandidateView> kept;
-    kept.reserve(candidates.size());
-    for (size_t i = 0; i < candidates.size(); ++i) {
-      if (keep[i] != 0) {
-        kept.push_back(std::move(candidates[i]));
-      } else {
-        if (!cone_stats.candidates_per_target.empty()) {
-          --cone_stats.candidates_per_target[candidates[i].target];
-        }
-        ++result.rejected_not_flyable;
+  result.rejected_not_flyable = KeepFlyable(flyable, &candidates);
+  std::vector<int> per_target = CandidatesPerTarget(candidates, view_targets.size());
+
+  // ---- 3b. The wide cone for the targets the practical one leaves with
+  // fewer than two flyable candidates.
+  if (o.wide_angle_deg > o.cones.practical_angle_deg) {
+    std::vector<int> narrow;  // indices into view_targets
+    std::vector<ViewTarget> narrow_targets;
+    for (size_t t = 0; t < view_targets.size(); ++t) {
+      if (per_target[t] < 2) {
+        narrow.push_back(static_cast<int>(t));
+        narrow_targets.push_back(view_targets[t]);
       }
     }
-    candidates = std::move(kept);
+    CameraConeOptions wide = o.cones;
+    wide.practical_angle_deg = o.wide_angle_deg;
+    ASSIGN_OR_RETURN(std::vector<CandidateView> wide_candidates,
+                     CameraCones(narrow_targets, camera, *caster, view_region, wide));
+    KeepFlyable(flyable, &wide_candidates);
+    const std::vector<int> wide_per_target =
+        CandidatesPerTarget(wide_candidates, narrow_targets.size());
+    std::vector<char> widened(view_targets.size(), 0);
+    for (size_t i = 0; i < narrow.size(); ++i) {
+      if (wide_per_target[i] > per_target[narrow[i]]) widened[narrow[i]] = 1;
+    }
+    // The kept narrow candidates and the wide ones, back in target order.
+    std::vector<CandidateView> merged;
+    for (CandidateView& view : candidates) {
+      if (widened[view.target] == 0) merged.push_back(std::move(view));
+    }
+    for (CandidateView& view : wide_candidates) {
+      view.target = narrow[view.target];
+      if (widened[view.target] != 0) merged.push_back(std::move(view));
+    }
+    std::stable_sort(
+        merged.begin(), merged.end(),
+        [](const CandidateView& a, const CandidateView& b) { return a.target < b.target; });
+    candidates = std::move(merged);
+    result.widened_targets = static_cast<int>(std::count(widened.begin(), widened.end(), 1));
+    per_target = CandidatesPerTarget(candidates, view_targets.size());
   }
   result.num_candidates = static_cast<int>(candidates.size());
   mark("camera_cones");
@@ -216,8 +269,7 @@ StatusOr<PlanViewsResult> PlanViews(const std::variant<TriangleMesh, PointCloud>
          {"normal", Vec3Json(c.mean_normal)},
          {"area_m2", c.weight},
          {"points", c.members.size()},
-         {"candidates",
-          cone_stats.candidates_per_target.empty() ? 0 : cone_stats.candidates_per_target[i]},
+         {"candidates", per_target[i]},
          {"views", selection.views_per_target.empty() ? 0 : selection.views_per_target[i]}});
   }
   ViewPlan& plan = result.plan;
@@ -251,6 +303,7 @@ StatusOr<PlanViewsResult> PlanViews(const std::variant<TriangleMesh, PointCloud>
         {"roi", cone_stats.rejected_roi},
         {"pitch", cone_stats.rejected_pitch},
         {"not_flyable", result.rejected_not_flyable}}},
+      {"widened_targets", result.widened_targets},
       {"covered_area_m2", selection.covered_area_m2},
       {"target_area_m2", selection.total_area_m2},
   };

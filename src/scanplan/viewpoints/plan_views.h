@@ -52,6 +52,14 @@ struct PlanViewsOptions {
   // Take-off point, kept in the plan; for point clouds also the side the
   // normals face.
   std::optional<Eigen::Vector3d> home;
+  // A target left with fewer than two flyable candidates inside the
+  // practical angle (cones.practical_angle_deg) takes the candidates of this
+  // wider cone instead, when it gives more: a wall inside a room seen only
+  // through its doorway, a floor seen past columns. Coverage needs two views
+  // per sample (coverage.h allows 60 degrees of incidence), and the ring
+  // past the practical angle is the only place such a target has them.
+  // Degrees, in (0, 90); at or below the practical angle: off.
+  double wide_angle_deg = 55.0;
   // The stages' options. The GSD fields (deficiency.target_gsd_m_per_px,
   // deficiency.max_subdivided_edge_m, cones.target_gsd_m_per_px,
   // selection.target_gsd_m_per_px) and deficiency.target_all are set from
@@ -89,6 +97,8 @@ struct PlanViewsResult {
   int num_noise = 0;
   int num_candidates = 0;        // kept by the cones and by `flyable`
   int rejected_not_flyable = 0;  // feasible cones candidates `flyable` refused
+  // Targets that took the wide cone's candidates (PlanViewsOptions::wide_angle_deg).
+  int widened_targets = 0;
   ViewSelectionResult selection;
   // Seconds per stage: deficiency, clustering, camera_cones, selection.
   std::vector<std::pair<std::string, double>> seconds;

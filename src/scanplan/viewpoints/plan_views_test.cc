@@ -3,6 +3,10 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
 #include "scanplan/viewpoints/test_scene.h"
 
 namespace scanplan {
@@ -20,6 +24,10 @@ TEST(PlanViewsOptionsTest, BadFieldsAreNamed) {
   EXPECT_THAT(gsd.message(), HasSubstr("PlanViewsOptions::target_gsd_m_per_px = 0"));
   const Status dbscan = PlanViewsOptions{.dbscan = {.epsilon_m = -1}}.Check();
   EXPECT_THAT(dbscan.message(), HasSubstr("DbscanOptions::epsilon_m = -1"));
+  for (const double angle : {0.0, 90.0, std::nan("")}) {
+    EXPECT_THAT(PlanViewsOptions{.wide_angle_deg = angle}.Check().message(),
+                HasSubstr("PlanViewsOptions::wide_angle_deg = "));
+  }
 }
 
 TEST(PlanViewsTest, TheBoxInFullCoverageGetsViewsOfItsSidesAndTop) {
@@ -48,7 +56,10 @@ TEST(PlanViewsTest, OnlyFlyableCandidatesAreChosen) {
   // The drone may not go east of x = 5 (the box spans 0..10). The east
   // face (x = 10) can be seen only from x > 10, so it gets no view; the
   // west face (x = 0) is still photographed, and every view is flyable.
-  const PlanViewsOptions options{.target_gsd_m_per_px = 0.01, .target_all = true};
+  // (The wide cone is off: it would add candidates to the targets the
+  // predicate leaves without, and the counts below would not add up.)
+  const PlanViewsOptions options{
+      .target_gsd_m_per_px = 0.01, .target_all = true, .wide_angle_deg = 40.0};
   const PlanViewsResult all = PlanViews(Box(), {}, TestCamera(), options).value();
   const CandidatePredicate west = [](const Eigen::Vector3d& p) { return p.x() <= 5.0; };
   const PlanViewsResult flyable = PlanViews(Box(), {}, TestCamera(), options, west).value();
@@ -99,6 +110,51 @@ TEST(PlanViewsTest, TheViewRegionLetsViewsLeaveTheRoi) {
   EXPECT_LT(region.plan.report["rejected"]["roi"].get<int>(),
             roi_only.plan.report["rejected"]["roi"].get<int>());
   EXPECT_GT(region.selection.covered_area_m2, roi_only.selection.covered_area_m2);
+}
+
+TEST(PlanViewsTest, TargetsWithoutTwoFlyableViewsTakeTheWideCone) {
+  // The drone may fly only south of y = -3 (the box spans 0..10). A
+  // cluster of the east face (normal +x) at y = 1 has its 40 degree cone
+  // (radius 5.54 sin 40 = 3.56 m at the 1 cm distance) down to y = -2.56:
+  // nothing flyable; its 55 degree cone reaches y = -3.54. With the wide
+  // cone such clusters get views between 40 and 55 degrees off their
+  // normal, and more of the box is covered.
+  const CandidatePredicate south = [](const Eigen::Vector3d& p) { return p.y() <= -3.0; };
+  // Clusters of at most 25 samples (about 1.5 m across), so some lie near y = 1.
+  PlanViewsOptions options{
+      .target_gsd_m_per_px = 0.01, .target_all = true, .dbscan = {.max_points = 25}};
+  ASSERT_DOUBLE_EQ(options.wide_angle_deg, 55.0);
+  ASSERT_DOUBLE_EQ(options.cones.practical_angle_deg, 40.0);
+  const PlanViewsResult wide = PlanViews(Box(), {}, TestCamera(), options, south).value();
+  options.wide_angle_deg = 40.0;  // off
+  const PlanViewsResult narrow = PlanViews(Box(), {}, TestCamera(), options, south).value();
+  EXPECT_EQ(narrow.widened_targets, 0);
+  EXPECT_GT(wide.widened_targets, 0);
+  EXPECT_EQ(wide.plan.report["widened_targets"], wide.widened_targets);
+  EXPECT_GT(wide.num_candidates, narrow.num_candidates);
+  EXPECT_GT(wide.selection.covered_area_m2, narrow.selection.covered_area_m2);
+
+  // The angle of each view from its cluster's normal: within 40 degrees
+  // without the wide cone, within 55 with it, and some past 40.
+  auto largest_angle_deg = [](const PlanViewsResult& result) {
+    double largest = 0.0;
+    for (const PlannedView& view : result.plan.views) {
+      EXPECT_LE(view.position.y(), -3.0) << "every view is flyable";
+      const auto& n = result.plan.report["clusters"][view.cluster]["normal"];
+      const Eigen::Vector3d normal =
+          Eigen::Vector3d(n[0].get<double>(), n[1].get<double>(), n[2].get<double>()).normalized();
+      const Eigen::Vector3d out = (view.position - view.look_at).normalized();
+      largest = std::max(
+          largest, std::acos(std::clamp(out.dot(normal), -1.0, 1.0)) * 180.0 / std::numbers::pi);
+    }
+    return largest;
+  };
+  ASSERT_FALSE(narrow.plan.views.empty());
+  ASSERT_FALSE(wide.plan.views.empty());
+  EXPECT_LE(largest_angle_deg(narrow), 40.0 + 1e-6);
+  const double wide_largest = largest_angle_deg(wide);
+  EXPECT_GT(wide_largest, 40.0 + 1e-6);
+  EXPECT_LE(wide_largest, 55.0 + 1e-6);
 }
 
 TEST(PlanViewsTest, PointCloudNeedsFullCoverage) {
