@@ -96,7 +96,7 @@ struct PlanViewsResult {
   int num_clusters = 0;
   int num_noise = 0;
   int num_candidates = 0;        // kept by the cones and by `flyable`
-  int rejected_not_flyable = 0;  // feasible cones candidates `flyable` refused
+  int rejected_not_flyable = 0;  // the practical cone's candidates `flyable` refused
   // Targets that took the wide cone's candidates (PlanViewsOptions::wide_angle_deg).
   int widened_targets = 0;
   ViewSelectionResult selection;
