@@ -57,7 +57,7 @@ ordered_json ViewsFingerprint(const ScanOptions& options) {
   }
   // Always written when on: folders started before it existed planned
   // without it, and are refused rather than mixed.
-  if (options.method != "thesis" && options.wide_angle_deg > options.practical_angle_deg) {
+  if (options.EffectiveWideAngleDeg() > options.practical_angle_deg) {
     views["wide_angle_deg"] = options.wide_angle_deg;
   }
   return views;
@@ -712,8 +712,7 @@ Status ScanRun::Views(int it, bool* any_views) {
         // castle's iteration 3 this took coverage from 93.5 % to 95.7 %.
         .view_region = space->region.roi,
         .home = hover_,
-        // The thesis keeps to its practical angle.
-        .wide_angle_deg = thesis_ ? options_.practical_angle_deg : options_.wide_angle_deg,
+        .wide_angle_deg = options_.EffectiveWideAngleDeg(),
         .deficiency = {.require_covered = options_.uncovered_targets && !thesis_},
         .cones = {.practical_angle_deg = options_.practical_angle_deg,
                   .clearance_m = options_.clearance_m},

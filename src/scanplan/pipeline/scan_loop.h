@@ -168,6 +168,13 @@ struct ScanOptions {
 
   // OK, or INVALID_ARGUMENT naming "ScanOptions::field = value".
   Status Check() const;
+  // The views' cone for a target the practical angle leaves without two
+  // flyable views: wide_angle_deg, or the practical angle (off) where the
+  // wide cone does not apply (the thesis method, or not wider).
+  double EffectiveWideAngleDeg() const {
+    return method != "thesis" && wide_angle_deg > practical_angle_deg ? wide_angle_deg
+                                                                      : practical_angle_deg;
+  }
 };
 
 struct ScanStepTime {

@@ -82,6 +82,16 @@ TEST_F(ScanLoopTest, BadOptionsAreNamed) {
   EXPECT_THAT(options.Check().message(), HasSubstr("ScanOptions::wide_angle_deg = 0"));
 }
 
+TEST_F(ScanLoopTest, TheWideConeIsOffForTheThesisAndWhenNotWider) {
+  ScanOptions options = BoxScan(dir_ / "box.ply");
+  EXPECT_DOUBLE_EQ(options.EffectiveWideAngleDeg(), 55.0);
+  options.wide_angle_deg = 30.0;
+  EXPECT_DOUBLE_EQ(options.EffectiveWideAngleDeg(), 40.0);  // the practical angle
+  options.wide_angle_deg = 55.0;
+  options.method = "thesis";
+  EXPECT_DOUBLE_EQ(options.EffectiveWideAngleDeg(), 40.0);
+}
+
 TEST_F(ScanLoopTest, MissingSceneIsNamedAndNothingIsWritten) {
   const StatusOr<ScanResult> result = RunScan(BoxScan(dir_ / "none.ply"), dir_ / "work");
   EXPECT_EQ(result.status().code(), StatusCode::kNotFound);

@@ -241,9 +241,9 @@ Status WriteScanReport(const ScanOptions& options, const ScanResult& result, con
       options.uncovered_targets ? "; targets: the preview's large triangles and those not covered"
                                 : "",
       options.practical_angle_deg,
-      options.method != "thesis" && options.wide_angle_deg > options.practical_angle_deg
+      options.EffectiveWideAngleDeg() > options.practical_angle_deg
           ? fmt::format(", {:g} for a target with fewer than two flyable views there",
-                        options.wide_angle_deg)
+                        options.EffectiveWideAngleDeg())
           : "");
   md += fmt::format("Survey: a nadir lawn-mower{}{}.\n\n",
                     options.survey.oblique
