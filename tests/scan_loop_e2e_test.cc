@@ -178,6 +178,42 @@ TEST_F(ScanLoopE2eTest, ImprovesCoverageSafelyAndResumesToTheSameFiles) {
   StatusOr<ScanResult> again = RunScan(*options_, whole);
   ASSERT_TRUE(again.ok());
   for (const ScanStepTime& t : again->times) EXPECT_TRUE(t.resumed) << t.iteration << t.step;
+
+  // The QGroundControl-like baseline over the finished folder, first flown
+  // and measured without COLMAP (--no-baseline-recon).
+  ScanOptions baseline = *options_;
+  baseline.baseline_qgc = true;
+  baseline.baseline_recon = false;
+  StatusOr<ScanResult> flown = RunScan(baseline, whole);
+  ASSERT_TRUE(flown.ok()) << flown.status().ToString();
+  ASSERT_TRUE(flown->baseline_qgc.has_value()) << flown->baseline_error;
+  const ScanIteration qgc = *flown->baseline_qgc;
+  EXPECT_FALSE(qgc.reconstructed);
+  EXPECT_FALSE(fs::exists(whole / "baseline_qgc" / "recon"));
+  EXPECT_TRUE(
+      nlohmann::json::parse(Slurp(whole / "baseline_qgc" / "report.json")).at("model").is_null());
+  // The survey's photos plus rings of at most as many as the loop took
+  // after it; the survey's covered surface stays covered.
+  EXPECT_GT(qgc.new_photos, 0);
+  EXPECT_LE(qgc.new_photos, first.new_photos);
+  EXPECT_EQ(qgc.total_photos, survey.total_photos + qgc.new_photos);
+  EXPECT_GE(qgc.covered_area_m2, survey.covered_area_m2);
+  EXPECT_GE(qgc.min_clearance_m, 0.0);
+  EXPECT_THAT(Slurp(whole / "report.md"),
+              ::testing::AllOf(::testing::HasSubstr("| QGroundControl-like |"),
+                               ::testing::HasSubstr("| not reconstructed | – | – |")));
+  // Then asked for its reconstruction: the next run makes it, and the
+  // figures gain the model without the flight or coverage changing.
+  baseline.baseline_recon = true;
+  StatusOr<ScanResult> rebuilt = RunScan(baseline, whole);
+  ASSERT_TRUE(rebuilt.ok()) << rebuilt.status().ToString();
+  ASSERT_TRUE(rebuilt->baseline_qgc.has_value()) << rebuilt->baseline_error;
+  EXPECT_TRUE(rebuilt->baseline_qgc->reconstructed);
+  EXPECT_GT(rebuilt->baseline_qgc->points, 0);
+  EXPECT_EQ(rebuilt->baseline_qgc->total_photos, qgc.total_photos);
+  EXPECT_EQ(rebuilt->baseline_qgc->covered_of_coverable, qgc.covered_of_coverable);
+  EXPECT_THAT(Slurp(whole / "report.md"),
+              ::testing::Not(::testing::HasSubstr("not reconstructed")));
 }
 
 }  // namespace

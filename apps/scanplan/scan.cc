@@ -46,6 +46,7 @@ struct ScanArgs {
   int max_features = ReconOptions{}.max_num_features;
   bool colmap_matcher = false;
   bool no_baseline = false;
+  bool no_baseline_recon = false;
   int free_space_closing = RayFreeSpaceOptions{}.closing_cells;
   int free_space_erosion = ScanOptions{}.free_space.erosion_cells;
   bool compare_thesis = false;
@@ -118,6 +119,7 @@ Status Run(const ScanArgs& args) {
   options.recon.max_num_features = args.max_features;
   options.recon.guided_matching = !args.colmap_matcher;
   options.baseline_qgc = !args.no_baseline;
+  options.baseline_recon = !args.no_baseline_recon;
   options.free_space.closing_cells = args.free_space_closing;
   options.free_space.erosion_cells = args.free_space_erosion;
   options.compare_thesis = args.compare_thesis;
@@ -154,11 +156,11 @@ Status Run(const ScanArgs& args) {
   if (result.baseline_qgc) {
     const ScanIteration& q = *result.baseline_qgc;
     figures += fmt::format(
-        "{:>9}  {:>6}  {:>7}  {:>8.0f}  {:>8.1f}  {:>11.2f}  {:>8.1f}  {:>7.1f}  "
-        "{:>6}  {:>10.1f}\n",
-        "qgc", q.total_photos, q.flights, q.length_m, q.time_s / 60.0, q.min_clearance_m,
-        100.0 * q.covered_of_coverable, 100.0 * q.single_view_of_coverable, q.points,
-        100.0 * q.completeness_10cm);
+        "{:>9}  {:>6}  {:>7}  {:>8.0f}  {:>8.1f}  {:>11.2f}  {:>8.1f}  {:>7.1f}  {}\n", "qgc",
+        q.total_photos, q.flights, q.length_m, q.time_s / 60.0, q.min_clearance_m,
+        100.0 * q.covered_of_coverable, 100.0 * q.single_view_of_coverable,
+        q.reconstructed ? fmt::format("{:>6}  {:>10.1f}", q.points, 100.0 * q.completeness_10cm)
+                        : std::string("(not reconstructed)"));
   }
   std::printf("%s", figures.c_str());
   std::printf("scan: %d iteration%s after the survey, %d photos, stopped: %s -> %s\n",
@@ -251,6 +253,9 @@ Command RegisterScan(CLI::App& app) {
                 "Also run the loop with the thesis's choices from the same survey (in OUT/thesis)");
   sub->add_flag("--no-baseline", args->no_baseline,
                 "Skip the QGroundControl-like baseline (survey + structure scan, as many photos)");
+  sub->add_flag("--no-baseline-recon", args->no_baseline_recon,
+                "Fly the baseline and measure its coverage, but do not reconstruct it (no "
+                "accuracy or completeness for it; the castle's takes about an hour on 2 cores)");
   sub->add_option("--seed", args->seed, "Seed of the scene and the planners")
       ->capture_default_str();
   sub->add_option("--out", args->out, "Work folder (resumed when it exists)")

@@ -486,14 +486,18 @@ StatusOr<ScanIteration> ParseIteration(ordered_json json, const fs::path& path) 
     it.coverable_area_m2 = coverage.Number("coverable_area_m2");
     it.single_view_of_coverable = coverage.Number("single_view_of_coverable");
     it.seen_of_coverable = coverage.Number("seen_of_coverable");
-    FieldReader model(sub("model"), r.Path("model"), source);
-    const double points = model.Number("points");
-    if (!(points >= 0.0 && points <= 1e15)) model.Fail(model.Path("points"), "must be a count");
-    it.points = static_cast<int64_t>(points);
-    it.accuracy_mean_m = model.Number("accuracy_mean_m");
-    it.accuracy_median_m = model.Number("accuracy_median_m");
-    it.completeness_5cm = model.Number("completeness_5cm");
-    it.completeness_10cm = model.Number("completeness_10cm");
+    // null: not reconstructed (ScanIteration::reconstructed).
+    it.reconstructed = !(json.contains("model") && json.at("model").is_null());
+    FieldReader model(it.reconstructed ? sub("model") : kEmpty, r.Path("model"), source);
+    if (it.reconstructed) {
+      const double points = model.Number("points");
+      if (!(points >= 0.0 && points <= 1e15)) model.Fail(model.Path("points"), "must be a count");
+      it.points = static_cast<int64_t>(points);
+      it.accuracy_mean_m = model.Number("accuracy_mean_m");
+      it.accuracy_median_m = model.Number("accuracy_median_m");
+      it.completeness_5cm = model.Number("completeness_5cm");
+      it.completeness_10cm = model.Number("completeness_10cm");
+    }
     if (it.new_photos < 0 || it.total_photos < 0 || it.flights < 0) {
       r.Fail("photos and flights", "must be counts (>= 0)");
     }
@@ -552,8 +556,11 @@ class ScanRun {
   Status Evaluate(int it, const fs::path& dir, const ColmapModel& poses);
   Status Recon(int it, const fs::path& dir, const ColmapModel& poses, const fs::path& photos,
                const fs::path& database);
+  // `reconstructed`: whether dir/recon holds the photos' model (its
+  // figures in the report; without it "model" is null). A report.json
+  // written without the model is written again once there is one.
   StatusOr<ScanIteration> Report(int it, const fs::path& dir, const ColmapModel& poses,
-                                 int new_photos);
+                                 int new_photos, bool reconstructed = true);
   // The QGroundControl-like capture with as many photos (baseline_qgc/).
   Status BaselineQgc();
   // Its coverage with 1-4 times `budget` ring photos, from the planned poses
@@ -828,9 +835,15 @@ Status ScanRun::Recon(int it, const fs::path& dir, const ColmapModel& poses, con
 }
 
 StatusOr<ScanIteration> ScanRun::Report(int it, const fs::path& dir, const ColmapModel& poses,
-                                        int new_photos) {
+                                        int new_photos, bool reconstructed) {
   const fs::path path = dir / "report.json";
-  if (!fs::exists(path)) {
+  bool written = fs::exists(path);
+  if (written && reconstructed) {
+    ASSIGN_OR_RETURN(ordered_json old, ReadJson(path, "iteration report"));
+    ASSIGN_OR_RETURN(const ScanIteration parsed, ParseIteration(std::move(old), path));
+    written = parsed.reconstructed;
+  }
+  if (!written) {
     ASSIGN_OR_RETURN(const Mission mission, ReadMission(dir / "mission.json"));
     ASSIGN_OR_RETURN(const FlightTimeModel time_model, FlightTimeModel::Create());
     const MissionTime time = EstimateMissionTime(mission, time_model);
@@ -854,17 +867,31 @@ StatusOr<ScanIteration> ScanRun::Report(int it, const fs::path& dir, const Colma
     // The model against the ground truth: the sparse points' accuracy (to
     // the whole scene) and the preview mesh's completeness (of the part in
     // the ROI), on samples every 0.2 m.
-    const ReconMetricsOptions metrics_options{
-        .thresholds_m = {0.05, 0.1, 0.2},
-        .sampling = {.density_per_m2 = 25.0, .seed = options_.seed}};
-    ASSIGN_OR_RETURN(const ColmapModel model, ReadColmapModel(dir / "recon" / "sparse"));
-    ASSIGN_OR_RETURN(
-        const ReconMetrics points,
-        EvaluatePoints(renderer_.scene(), ModelPointPositions(model), metrics_options));
-    ASSIGN_OR_RETURN(const TriangleMesh preview, ReadMesh(dir / "recon" / "preview_mesh.ply",
-                                                          MeshReadOptions{.skip_textures = true}));
-    ASSIGN_OR_RETURN(const ReconMetrics surface,
-                     EvaluateMesh(truth_in_roi_, preview, metrics_options));
+    ordered_json model_json = nullptr;
+    if (reconstructed) {
+      const ReconMetricsOptions metrics_options{
+          .thresholds_m = {0.05, 0.1, 0.2},
+          .sampling = {.density_per_m2 = 25.0, .seed = options_.seed}};
+      ASSIGN_OR_RETURN(const ColmapModel model, ReadColmapModel(dir / "recon" / "sparse"));
+      ASSIGN_OR_RETURN(
+          const ReconMetrics points,
+          EvaluatePoints(renderer_.scene(), ModelPointPositions(model), metrics_options));
+      ASSIGN_OR_RETURN(
+          const TriangleMesh preview,
+          ReadMesh(dir / "recon" / "preview_mesh.ply", MeshReadOptions{.skip_textures = true}));
+      ASSIGN_OR_RETURN(const ReconMetrics surface,
+                       EvaluateMesh(truth_in_roi_, preview, metrics_options));
+      model_json = {{"points", points.num_reconstruction_points},
+                    {"accuracy_mean_m", points.accuracy_m.mean},
+                    {"accuracy_median_m", points.accuracy_m.median},
+                    {"accuracy_p90_m", points.accuracy_m.p90},
+                    {"accuracy_stddev_m", points.accuracy_m.stddev},
+                    {"completeness_5cm", surface.completeness[0]},
+                    {"completeness_10cm", surface.completeness[1]},
+                    {"completeness_20cm", surface.completeness[2]},
+                    {"points_metrics", ReconMetricsJson(points)},
+                    {"preview_mesh_metrics", ReconMetricsJson(surface)}};
+    }
     const ordered_json json = {
         {"format", "scanplan-scan-iteration"},
         {"version", 1},
@@ -879,17 +906,7 @@ StatusOr<ScanIteration> ScanRun::Report(int it, const fs::path& dir, const Colma
           {"min_clearance_m", min_clearance},
           {"required_clearance_m", required_clearance}}},
         {"coverage", coverage},
-        {"model",
-         {{"points", points.num_reconstruction_points},
-          {"accuracy_mean_m", points.accuracy_m.mean},
-          {"accuracy_median_m", points.accuracy_m.median},
-          {"accuracy_p90_m", points.accuracy_m.p90},
-          {"accuracy_stddev_m", points.accuracy_m.stddev},
-          {"completeness_5cm", surface.completeness[0]},
-          {"completeness_10cm", surface.completeness[1]},
-          {"completeness_20cm", surface.completeness[2]},
-          {"points_metrics", ReconMetricsJson(points)},
-          {"preview_mesh_metrics", ReconMetricsJson(surface)}}},
+        {"model", model_json},
     };
     RETURN_IF_ERROR(WriteFileAtomically(path, json.dump(2) + "\n"));
   }
@@ -1035,9 +1052,13 @@ Status ScanRun::BaselineQgc() {
   RETURN_IF_ERROR(AppendPoses(ring_poses, poses));
   RETURN_IF_ERROR(Evaluate(-1, dir, poses));
   RETURN_IF_ERROR(BaselineQgcSweep(dir, survey_poses, budget, plan_rings));
-  RETURN_IF_ERROR(Recon(-1, dir, poses, dir / "photos", dir / "database.db"));
-  ASSIGN_OR_RETURN(ScanIteration report,
-                   Report(-1, dir, poses, static_cast<int>(ring_poses.images.size())));
+  if (options_.baseline_recon) {
+    RETURN_IF_ERROR(Recon(-1, dir, poses, dir / "photos", dir / "database.db"));
+  }
+  const bool reconstructed = fs::exists(dir / "recon" / "report.json");
+  ASSIGN_OR_RETURN(
+      ScanIteration report,
+      Report(-1, dir, poses, static_cast<int>(ring_poses.images.size()), reconstructed));
   result_.baseline_qgc = std::move(report);
   return OkStatus();
 }

@@ -154,6 +154,11 @@ struct ScanOptions {
   // photos (the survey plus a Structure Scan, mission/structure_scan.h) in
   // baseline_qgc/, and measure it the same way.
   bool baseline_qgc = false;
+  // And reconstruct it (its accuracy and completeness in the report). Off:
+  // its coverage, photos and flights only, from its photos' true poses; the
+  // castle's 3,262 baseline photos take about an hour of COLMAP here. A
+  // reconstruction already in baseline_qgc/ is reported either way.
+  bool baseline_recon = true;
   // After the loop, run it again with method "thesis" from the same survey
   // (thesis/, its own work folder; the survey's iteration copied in).
   bool compare_thesis = false;
@@ -202,6 +207,9 @@ struct ScanIteration {
   double coverable_area_m2 = 0.0;
   // The reconstruction of every photo so far against the ground truth:
   // sparse points' accuracy, preview mesh's completeness at 5 and 10 cm.
+  // Not reconstructed (a baseline with ScanOptions::baseline_recon off):
+  // "model" is null in report.json and these are 0.
+  bool reconstructed = true;
   int64_t points = 0;
   double accuracy_mean_m = 0.0;
   double accuracy_median_m = 0.0;

@@ -326,14 +326,25 @@ Status WriteScanReport(const ScanOptions& options, const ScanResult& result, con
         "| capture | photos | flights | length (m) | time (min) | min clearance (m) | covered % "
         "| single-view % | points | accuracy median (cm) | completeness 10 cm % |\n"
         "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n";
+    bool any_unreconstructed = false;
     for (const Row& r : rows) {
-      md += fmt::format(
-          "| {} | {} | {} | {:.0f} | {:.1f} | {:.2f} | {} | {} | {} | {:.2f} | {} |\n", r.name,
-          r.photos, r.flights, r.length_m, r.time_s / 60.0, r.min_clearance_m,
-          Percent(r.last->covered_of_coverable), Percent(r.last->single_view_of_coverable),
-          r.last->points, 100.0 * r.last->accuracy_median_m, Percent(r.last->completeness_10cm));
+      const ScanIteration& it = *r.last;
+      any_unreconstructed |= !it.reconstructed;
+      md += fmt::format("| {} | {} | {} | {:.0f} | {:.1f} | {:.2f} | {} | {} | {} |\n", r.name,
+                        r.photos, r.flights, r.length_m, r.time_s / 60.0, r.min_clearance_m,
+                        Percent(it.covered_of_coverable), Percent(it.single_view_of_coverable),
+                        it.reconstructed ? fmt::format("{} | {:.2f} | {}", it.points,
+                                                       100.0 * it.accuracy_median_m,
+                                                       Percent(it.completeness_10cm))
+                                         : std::string("not reconstructed | – | –"));
     }
     md += "\n";
+    if (any_unreconstructed) {
+      md +=
+          "Not reconstructed (`scanplan scan --no-baseline-recon`): that capture's photos were "
+          "rendered and its coverage measured from their true poses, as every row's is, but "
+          "COLMAP was not run on them, so it has no points, accuracy or completeness.\n\n";
+    }
     if (!result.baseline_qgc_sweep.empty()) {
       md +=
           "The QGroundControl-like capture planned for more photos (1 to 4 times the rings), "
