@@ -117,6 +117,7 @@ TEST_F(ScanLoopE2eTest, ImprovesCoverageSafelyAndResumesToTheSameFiles) {
   EXPECT_EQ(coverable, eval.at("coverable_samples").get<int64_t>());
   const std::string report_md = Slurp(whole / "report.md");
   EXPECT_NE(report_md.find("## What was missed, by material"), std::string::npos);
+  EXPECT_EQ(report_md.find("## Against other captures"), std::string::npos) << "none flown";
   EXPECT_NE(report_md.find("Survey: a nadir lawn-mower at 28 m."), std::string::npos);
   EXPECT_NE(report_md.find("views up to 40 degrees from a target's normal, 55 for a target with "
                            "fewer than two flyable views there."),
@@ -201,7 +202,9 @@ TEST_F(ScanLoopE2eTest, ImprovesCoverageSafelyAndResumesToTheSameFiles) {
   EXPECT_GE(qgc.min_clearance_m, 0.0);
   EXPECT_THAT(Slurp(whole / "report.md"),
               ::testing::AllOf(::testing::HasSubstr("| QGroundControl-like |"),
-                               ::testing::HasSubstr("| not reconstructed | – | – |")));
+                               ::testing::HasSubstr("| not reconstructed | – | – |"),
+                               ::testing::HasSubstr("QGroundControl-like: the same survey"),
+                               ::testing::Not(::testing::HasSubstr("Thesis method:"))));
   // Then asked for its reconstruction: the next run makes it, and the
   // figures gain the model without the flight or coverage changing.
   baseline.baseline_recon = true;

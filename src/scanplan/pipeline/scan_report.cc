@@ -316,13 +316,21 @@ Status WriteScanReport(const ScanOptions& options, const ScanResult& result, con
                       .min_clearance_m = std::min(s0.min_clearance_m, q.min_clearance_m),
                       .last = &q});
     }
+    // Only the captures in the table are described.
+    md += "## Against other captures\n\n";
+    if (result.thesis) {
+      md +=
+          "Thesis method: the same loop with the thesis's own choices (random view pairs per "
+          "cluster, A* legs, the MST tour), from the same survey. ";
+    }
+    if (result.baseline_qgc) {
+      md +=
+          "QGroundControl-like: the same survey, then a Structure Scan (rings around the "
+          "structure's footprint at the target GSD's distance, camera level, bottom to top) with "
+          "at most as many photos as the loop took after its survey. ";
+    }
+    md += "All figures include the survey.\n\n";
     md +=
-        "## Against other captures\n\n"
-        "Thesis method: the same loop with the thesis's own choices (random view pairs per "
-        "cluster, A* legs, the MST tour), from the same survey. QGroundControl-like: the same "
-        "survey, then a Structure Scan (rings around the structure's footprint at the target "
-        "GSD's distance, camera level, bottom to top) with at most as many photos as the loop "
-        "took after its survey. All figures include the survey.\n\n"
         "| capture | photos | flights | length (m) | time (min) | min clearance (m) | covered % "
         "| single-view % | points | accuracy median (cm) | completeness 10 cm % |\n"
         "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n";
