@@ -255,7 +255,7 @@ Command RegisterScan(CLI::App& app) {
                 "Skip the QGroundControl-like baseline (survey + structure scan, as many photos)");
   sub->add_flag("--no-baseline-recon", args->no_baseline_recon,
                 "Fly the baseline and measure its coverage, but do not reconstruct it (no "
-                "accuracy or completeness for it; the castle's takes about an hour on 2 cores)");
+                "accuracy or completeness for it; the castle's takes over an hour on 2 cores)");
   sub->add_option("--seed", args->seed, "Seed of the scene and the planners")
       ->capture_default_str();
   sub->add_option("--out", args->out, "Work folder (resumed when it exists)")

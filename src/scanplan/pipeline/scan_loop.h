@@ -156,7 +156,7 @@ struct ScanOptions {
   bool baseline_qgc = false;
   // And reconstruct it (its accuracy and completeness in the report). Off:
   // its coverage, photos and flights only, from its photos' true poses; the
-  // castle's 3,262 baseline photos take about an hour of COLMAP here. A
+  // castle's 3,079 baseline photos took over an hour of COLMAP here. A
   // reconstruction already in baseline_qgc/ is reported either way.
   bool baseline_recon = true;
   // After the loop, run it again with method "thesis" from the same survey
