@@ -837,81 +837,77 @@ Status ScanRun::Recon(int it, const fs::path& dir, const ColmapModel& poses, con
 StatusOr<ScanIteration> ScanRun::Report(int it, const fs::path& dir, const ColmapModel& poses,
                                         int new_photos, bool reconstructed) {
   const fs::path path = dir / "report.json";
-  bool written = fs::exists(path);
-  if (written && reconstructed) {
+  if (fs::exists(path)) {
     ASSIGN_OR_RETURN(ordered_json old, ReadJson(path, "iteration report"));
-    ASSIGN_OR_RETURN(const ScanIteration parsed, ParseIteration(std::move(old), path));
-    written = parsed.reconstructed;
+    ASSIGN_OR_RETURN(ScanIteration parsed, ParseIteration(std::move(old), path));
+    if (parsed.reconstructed || !reconstructed) return parsed;
   }
-  if (!written) {
-    ASSIGN_OR_RETURN(const Mission mission, ReadMission(dir / "mission.json"));
-    ASSIGN_OR_RETURN(const FlightTimeModel time_model, FlightTimeModel::Create());
-    const MissionTime time = EstimateMissionTime(mission, time_model);
-    ASSIGN_OR_RETURN(const ordered_json flown,
-                     ReadJson(dir / "flight" / "flight_report.json", "flight report"));
-    ASSIGN_OR_RETURN(const ordered_json coverage, ReadJson(dir / "eval.json", "coverage"));
-    const std::string flown_source = (dir / "flight" / "flight_report.json").string();
-    const std::string coverage_source = (dir / "eval.json").string();
-    FieldReader flown_reader(flown, "", flown_source);
-    const bool has_min = flown_reader.Has("min_clearance_m");
-    const ordered_json min_clearance =
-        has_min ? ordered_json(flown_reader.Number("min_clearance_m")) : ordered_json(nullptr);
-    const double required_clearance = flown_reader.Number("required_clearance_m");
-    FieldReader coverage_reader(coverage, "", coverage_source);
-    for (const char* key :
-         {"covered_of_coverable", "single_view_of_coverable", "seen_of_coverable"}) {
-      coverage_reader.Number(key);
-    }
-    RETURN_IF_ERROR(flown_reader.status());
-    RETURN_IF_ERROR(coverage_reader.status());
-    // The model against the ground truth: the sparse points' accuracy (to
-    // the whole scene) and the preview mesh's completeness (of the part in
-    // the ROI), on samples every 0.2 m.
-    ordered_json model_json = nullptr;
-    if (reconstructed) {
-      const ReconMetricsOptions metrics_options{
-          .thresholds_m = {0.05, 0.1, 0.2},
-          .sampling = {.density_per_m2 = 25.0, .seed = options_.seed}};
-      ASSIGN_OR_RETURN(const ColmapModel model, ReadColmapModel(dir / "recon" / "sparse"));
-      ASSIGN_OR_RETURN(
-          const ReconMetrics points,
-          EvaluatePoints(renderer_.scene(), ModelPointPositions(model), metrics_options));
-      ASSIGN_OR_RETURN(
-          const TriangleMesh preview,
-          ReadMesh(dir / "recon" / "preview_mesh.ply", MeshReadOptions{.skip_textures = true}));
-      ASSIGN_OR_RETURN(const ReconMetrics surface,
-                       EvaluateMesh(truth_in_roi_, preview, metrics_options));
-      model_json = {{"points", points.num_reconstruction_points},
-                    {"accuracy_mean_m", points.accuracy_m.mean},
-                    {"accuracy_median_m", points.accuracy_m.median},
-                    {"accuracy_p90_m", points.accuracy_m.p90},
-                    {"accuracy_stddev_m", points.accuracy_m.stddev},
-                    {"completeness_5cm", surface.completeness[0]},
-                    {"completeness_10cm", surface.completeness[1]},
-                    {"completeness_20cm", surface.completeness[2]},
-                    {"points_metrics", ReconMetricsJson(points)},
-                    {"preview_mesh_metrics", ReconMetricsJson(surface)}};
-    }
-    const ordered_json json = {
-        {"format", "scanplan-scan-iteration"},
-        {"version", 1},
-        {"iteration", it},
-        {"new_photos", new_photos},
-        {"total_photos", poses.images.size()},
-        {"flight",
-         {{"flights", mission.flights.size()},
-          {"waypoints", mission.NumWaypoints()},
-          {"length_m", time.length_m},
-          {"time_s", time.total_s},
-          {"min_clearance_m", min_clearance},
-          {"required_clearance_m", required_clearance}}},
-        {"coverage", coverage},
-        {"model", model_json},
-    };
-    RETURN_IF_ERROR(WriteFileAtomically(path, json.dump(2) + "\n"));
+  // Not written yet, or written before the model existed.
+  ASSIGN_OR_RETURN(const Mission mission, ReadMission(dir / "mission.json"));
+  ASSIGN_OR_RETURN(const FlightTimeModel time_model, FlightTimeModel::Create());
+  const MissionTime time = EstimateMissionTime(mission, time_model);
+  ASSIGN_OR_RETURN(const ordered_json flown,
+                   ReadJson(dir / "flight" / "flight_report.json", "flight report"));
+  ASSIGN_OR_RETURN(const ordered_json coverage, ReadJson(dir / "eval.json", "coverage"));
+  const std::string flown_source = (dir / "flight" / "flight_report.json").string();
+  const std::string coverage_source = (dir / "eval.json").string();
+  FieldReader flown_reader(flown, "", flown_source);
+  const bool has_min = flown_reader.Has("min_clearance_m");
+  const ordered_json min_clearance =
+      has_min ? ordered_json(flown_reader.Number("min_clearance_m")) : ordered_json(nullptr);
+  const double required_clearance = flown_reader.Number("required_clearance_m");
+  FieldReader coverage_reader(coverage, "", coverage_source);
+  for (const char* key :
+       {"covered_of_coverable", "single_view_of_coverable", "seen_of_coverable"}) {
+    coverage_reader.Number(key);
   }
-  ASSIGN_OR_RETURN(ordered_json json, ReadJson(path, "iteration report"));
-  return ParseIteration(std::move(json), path);
+  RETURN_IF_ERROR(flown_reader.status());
+  RETURN_IF_ERROR(coverage_reader.status());
+  // The model against the ground truth: the sparse points' accuracy (to
+  // the whole scene) and the preview mesh's completeness (of the part in
+  // the ROI), on samples every 0.2 m.
+  ordered_json model_json = nullptr;
+  if (reconstructed) {
+    const ReconMetricsOptions metrics_options{
+        .thresholds_m = {0.05, 0.1, 0.2},
+        .sampling = {.density_per_m2 = 25.0, .seed = options_.seed}};
+    ASSIGN_OR_RETURN(const ColmapModel model, ReadColmapModel(dir / "recon" / "sparse"));
+    ASSIGN_OR_RETURN(
+        const ReconMetrics points,
+        EvaluatePoints(renderer_.scene(), ModelPointPositions(model), metrics_options));
+    ASSIGN_OR_RETURN(const TriangleMesh preview, ReadMesh(dir / "recon" / "preview_mesh.ply",
+                                                          MeshReadOptions{.skip_textures = true}));
+    ASSIGN_OR_RETURN(const ReconMetrics surface,
+                     EvaluateMesh(truth_in_roi_, preview, metrics_options));
+    model_json = {{"points", points.num_reconstruction_points},
+                  {"accuracy_mean_m", points.accuracy_m.mean},
+                  {"accuracy_median_m", points.accuracy_m.median},
+                  {"accuracy_p90_m", points.accuracy_m.p90},
+                  {"accuracy_stddev_m", points.accuracy_m.stddev},
+                  {"completeness_5cm", surface.completeness[0]},
+                  {"completeness_10cm", surface.completeness[1]},
+                  {"completeness_20cm", surface.completeness[2]},
+                  {"points_metrics", ReconMetricsJson(points)},
+                  {"preview_mesh_metrics", ReconMetricsJson(surface)}};
+  }
+  const ordered_json json = {
+      {"format", "scanplan-scan-iteration"},
+      {"version", 1},
+      {"iteration", it},
+      {"new_photos", new_photos},
+      {"total_photos", poses.images.size()},
+      {"flight",
+       {{"flights", mission.flights.size()},
+        {"waypoints", mission.NumWaypoints()},
+        {"length_m", time.length_m},
+        {"time_s", time.total_s},
+        {"min_clearance_m", min_clearance},
+        {"required_clearance_m", required_clearance}}},
+      {"coverage", coverage},
+      {"model", model_json},
+  };
+  RETURN_IF_ERROR(WriteFileAtomically(path, json.dump(2) + "\n"));
+  return ParseIteration(json, path);
 }
 
 StatusOr<ScanResult> ScanRun::Run() {
