@@ -83,9 +83,11 @@ TEST_F(CliViewsTest, ViewsLookAtTheCoarseFaceFromItsSide) {
     const Eigen::Vector3d p(view["position"][0], view["position"][1], view["position"][2]);
     const Eigen::Vector3d look(view["look_at"][0], view["look_at"][1], view["look_at"][2]);
     EXPECT_NEAR(look.x(), 10.0, 1e-6) << "looks at the +x face";
-    // Within the 40-degree cone of +x at 5 m: x >= 10 + 5 cos 40.
+    // Within the 40-degree cone of +x at 5 m or 6 m (1.2 times, the
+    // farther ring): x >= 10 + 5 cos 40.
     EXPECT_GE(p.x(), 10.0 + 5.0 * std::cos(40.0 * M_PI / 180.0) - 1e-6);
-    EXPECT_NEAR((p - look).norm(), 5.0, 1e-6);
+    const double range = (p - look).norm();
+    EXPECT_TRUE(std::abs(range - 5.0) < 1e-6 || std::abs(range - 6.0) < 1e-6) << range;
   }
   EXPECT_TRUE(fs::exists(dir_ / "views.ply"));
 }
@@ -149,7 +151,9 @@ TEST_F(CliViewsTest, CoarsenedHeadScan) {
     const Eigen::Vector3d look(view["look_at"][0], view["look_at"][1], view["look_at"][2]);
     EXPECT_LT(box.exteriorDistance(look), 1e-6) << "looks at the head";
     EXPECT_GE((*caster)->ClosestPoint(p).distance, 1.0 - 1e-6) << "keeps the 1 m clearance";
-    EXPECT_NEAR((p - look).norm(), distance, 1e-6);
+    const double range = (p - look).norm();
+    EXPECT_TRUE(std::abs(range - distance) < 1e-6 || std::abs(range - 1.2 * distance) < 1e-6)
+        << range;
   }
 }
 

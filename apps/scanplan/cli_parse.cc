@@ -184,6 +184,21 @@ StatusOr<double> ParseNumber(std::string_view text, std::string_view option) {
   return InvalidArgumentError(fmt::format("{}: '{}' is not a finite number", option, text));
 }
 
+StatusOr<std::pair<double, double>> ParseRange(std::string_view text, std::string_view option) {
+  const size_t comma = text.find(',');
+  if (comma == std::string_view::npos || text.find(',', comma + 1) != std::string_view::npos) {
+    return InvalidArgumentError(
+        fmt::format("{}: '{}' must be MIN,MAX (two numbers)", option, text));
+  }
+  ASSIGN_OR_RETURN(const double low, ParseNumber(text.substr(0, comma), option));
+  ASSIGN_OR_RETURN(const double high, ParseNumber(text.substr(comma + 1), option));
+  if (!(low <= high)) {
+    return InvalidArgumentError(
+        fmt::format("{}: '{}' has MIN {} above MAX {}", option, text, low, high));
+  }
+  return std::pair<double, double>(low, high);
+}
+
 StatusOr<Eigen::Vector3d> ParseVector3(std::string_view text, std::string_view option) {
   const std::vector<std::string_view> parts = Split(text, ',');
   Eigen::Vector3d v;

@@ -10,6 +10,7 @@
 #include <Eigen/Core>
 #include <string>
 #include <string_view>
+#include <utility>
 
 #include "scanplan/geometry/camera.h"
 #include "scanplan/geometry/polygon.h"
@@ -20,6 +21,9 @@ namespace scanplan::cli {
 // A finite number, the whole of `text` (after trimming spaces).
 StatusOr<double> ParseNumber(std::string_view text, std::string_view option);
 
+// "min,max" (two numbers, min <= max; e.g. a gimbal's pitch range in
+// degrees).
+StatusOr<std::pair<double, double>> ParseRange(std::string_view text, std::string_view option);
 // "x,y,z" (three numbers, e.g. ENU metres for --home).
 StatusOr<Eigen::Vector3d> ParseVector3(std::string_view text, std::string_view option);
 

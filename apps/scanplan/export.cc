@@ -44,15 +44,9 @@ Status Run(const ExportArgs& args) {
         options.format == ExportFormat::kWaypoints ? Firmware::kArduPilot : Firmware::kPx4;
   }
   if (!args.gimbal_range.empty()) {
-    const size_t comma = args.gimbal_range.find(',');
-    if (comma == std::string::npos) {
-      return InvalidArgumentError(
-          fmt::format("--gimbal-range {} must be MIN,MAX degrees", args.gimbal_range));
-    }
-    ASSIGN_OR_RETURN(options.gimbal_min_pitch_deg,
-                     ParseNumber(args.gimbal_range.substr(0, comma), "--gimbal-range"));
-    ASSIGN_OR_RETURN(options.gimbal_max_pitch_deg,
-                     ParseNumber(args.gimbal_range.substr(comma + 1), "--gimbal-range"));
+    ASSIGN_OR_RETURN(const auto range, ParseRange(args.gimbal_range, "--gimbal-range"));
+    options.gimbal_min_pitch_deg = range.first;
+    options.gimbal_max_pitch_deg = range.second;
   }
 
   const std::string_view extension = ExportExtension(options.format);

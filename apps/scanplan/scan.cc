@@ -37,7 +37,7 @@ struct ScanArgs {
   double point_rise_m = ScanOptions{}.point_rise_m;
   int max_iterations = ScanOptions{}.max_iterations;
   std::string method = "default";
-  std::string targets = "deficient";
+  std::string targets = "uncovered";
   double practical_angle_deg = ScanOptions{}.practical_angle_deg;
   double wide_angle_deg = ScanOptions{}.wide_angle_deg;
   double max_flight_time_s = ScanOptions{}.max_flight_time_s;

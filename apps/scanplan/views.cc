@@ -12,7 +12,9 @@
 #include <cstdio>
 #include <memory>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
+#include <utility>
 #include <variant>
 #include <vector>
 
@@ -40,12 +42,16 @@ struct ViewsArgs {
   double gsd_m_per_px = 0.01;
   double clearance_m = CameraConeOptions{}.clearance_m;
   std::string method = "coverage";
-  std::string target = "deficient";
+  std::string target;  // default: uncovered with --model, deficient without
   double max_edge_m = DeficiencyOptions{}.max_edge_length_m;
   double practical_angle_deg = CameraConeOptions{}.practical_angle_deg;
   double wide_angle_deg = PlanViewsOptions{}.wide_angle_deg;
   int sphere_points = CameraConeOptions{}.num_sphere_points;
   int max_samples = ViewSelectionOptions{}.max_samples_per_target;
+  double min_gain = ViewSelectionOptions{}.min_gain_footprint_fraction;
+  std::optional<double> min_height_m;
+  std::string gimbal_range;  // MIN,MAX degrees
+  double hypothesis_weight = PlanViewsOptions{}.hypothesis_weight;
   double epsilon_m = DbscanOptions{}.epsilon_m;
   int min_points = DbscanOptions{}.min_points;
   int max_points = DbscanOptions{}.max_points;
@@ -55,7 +61,11 @@ struct ViewsArgs {
 };
 
 Status Run(const ViewsArgs& args) {
-  const bool target_all = args.target == "all";
+  // Without photos nothing can be judged covered: the preview's large
+  // triangles are what needs photos.
+  const std::string target =
+      !args.target.empty() ? args.target : (args.model.empty() ? "deficient" : "uncovered");
+  const bool target_all = target == "all";
 
   // ---- Inputs.
   std::optional<ColmapModel> model;
@@ -86,23 +96,37 @@ Status Run(const ViewsArgs& args) {
     return InvalidArgumentError(
         fmt::format("--gsd = {} must be > 0 (metres per pixel)", args.gsd_m_per_px));
   }
+  std::pair<double, double> gimbal = {CameraConeOptions{}.min_gimbal_pitch_deg,
+                                      CameraConeOptions{}.max_gimbal_pitch_deg};
+  if (!args.gimbal_range.empty()) {
+    ASSIGN_OR_RETURN(gimbal, ParseRange(args.gimbal_range, "--gimbal-range"));
+  }
+  if (args.min_height_m && !std::isfinite(*args.min_height_m)) {
+    return InvalidArgumentError(
+        fmt::format("--min-height = {} must be a finite height, metres", *args.min_height_m));
+  }
   PlanViewsOptions options{
       .target_gsd_m_per_px = args.gsd_m_per_px,
       .target_all = target_all,
       .roi = roi,
       .home = home,
       .wide_angle_deg = args.wide_angle_deg,
+      .hypothesis_weight = args.hypothesis_weight,
       .deficiency = {.max_edge_length_m = args.max_edge_m,
-                     .require_covered = args.target == "uncovered"},
+                     .require_covered = target == "uncovered"},
       .dbscan = {.epsilon_m = args.epsilon_m,
                  .min_points = args.min_points,
                  .max_points = args.max_points,
                  .max_angle_deg = args.max_angle_deg},
       .cones = {.practical_angle_deg = args.practical_angle_deg,
                 .num_sphere_points = args.sphere_points,
-                .clearance_m = args.clearance_m},
+                .clearance_m = args.clearance_m,
+                .min_height_m = args.min_height_m.value_or(CameraConeOptions{}.min_height_m),
+                .min_gimbal_pitch_deg = gimbal.first,
+                .max_gimbal_pitch_deg = gimbal.second},
       .selection = {.method = args.method == "thesis" ? ViewSelectionMethod::kThesis
                                                       : ViewSelectionMethod::kCoverage,
+                    .min_gain_footprint_fraction = args.min_gain,
                     .seed = args.seed,
                     .max_samples_per_target = args.max_samples}};
   RETURN_IF_ERROR(options.Check());
@@ -198,9 +222,8 @@ Command RegisterViews(CLI::App& app) {
   sub->add_option("--target", args->target,
                   "deficient (large triangles only), uncovered (also the small ones the --model "
                   "photos do not cover: two views at the GSD, 5 degrees apart) or all (full "
-                  "coverage of the model)")
-      ->check(CLI::IsMember({"deficient", "uncovered", "all"}))
-      ->capture_default_str();
+                  "coverage of the model); default: uncovered with --model, deficient without")
+      ->check(CLI::IsMember({"deficient", "uncovered", "all"}));
   sub->add_option("--max-edge", args->max_edge_m,
                   "A triangle with an edge longer than this has too little detail, m")
       ->capture_default_str();
@@ -222,6 +245,21 @@ Command RegisterViews(CLI::App& app) {
       ->capture_default_str();
   sub->add_option("--max-samples", args->max_samples,
                   "Surface samples per cluster used to score views (0 = all)")
+      ->capture_default_str();
+  sub->add_option("--min-gain", args->min_gain,
+                  "The least a view must add, as a fraction of one photo's footprint per 3 s "
+                  "of flight (hover and photo); travel counts too")
+      ->capture_default_str();
+  sub->add_option("--min-height", args->min_height_m,
+                  "Lowest allowed view height (ENU z), m, as plan's --min-height (default: no "
+                  "limit beyond the clearance)");
+  sub->add_option("--gimbal-range", args->gimbal_range,
+                  "The gimbal's pitch range MIN,MAX, degrees from the horizon (-90 = nadir; "
+                  "default -90,30); views that would need more are not offered")
+      ->capture_default_str();
+  sub->add_option("--hypotheses", args->hypothesis_weight,
+                  "Weight of the upright and level orientation hypotheses of each target sample "
+                  "(the preview's normals may be off; 0 = off)")
       ->capture_default_str();
   sub->add_option("--seed", args->seed, "Seed of the thesis method's random choice")
       ->capture_default_str();

@@ -17,6 +17,7 @@
 #include "scanplan/eval/eval_json.h"
 #include "scanplan/eval/recon_metrics.h"
 #include "scanplan/flight/flight_time.h"
+#include "scanplan/geometry/drone_pose.h"
 #include "scanplan/geometry/primitives.h"
 #include "scanplan/geometry/raycaster.h"
 #include "scanplan/io/colmap_model.h"
@@ -51,7 +52,13 @@ constexpr std::string_view kScanFormat = "scanplan-scan";
 // defaults (so folders started before an option existed still resume).
 ordered_json ViewsFingerprint(const ScanOptions& options) {
   ordered_json views = {{"positions", "flight region"}};
-  if (options.uncovered_targets) views["targets"] = "large or not covered";
+  if (options.method != "thesis") {
+    // Folders planned with the per-cluster pairs are refused, not mixed.
+    views["selection"] = "global, gain per second";
+  }
+  if (options.uncovered_targets && options.method != "thesis") {
+    views["targets"] = "large or not covered";
+  }
   if (options.practical_angle_deg != CameraConeOptions{}.practical_angle_deg) {
     views["practical_angle_deg"] = options.practical_angle_deg;
   }
@@ -321,11 +328,6 @@ CandidatePositionTest ScanReachableTest(const FlightZone& zone) {
 
 Status ScanOptions::Check() const {
   if (scene.empty()) return InvalidArgumentError("ScanOptions::scene is empty: name a scene mesh");
-  if (uncovered_targets && method == "thesis") {
-    return InvalidArgumentError(
-        "ScanOptions::uncovered_targets needs method \"default\": the thesis targets large "
-        "triangles only (--targets uncovered with --method thesis)");
-  }
   RETURN_IF_ERROR(camera.Validate().WithContext("ScanOptions::camera"));
   RETURN_IF_ERROR(survey.Check());
   if (!(target_gsd_m_per_px > 0.0)) {
@@ -486,6 +488,24 @@ StatusOr<ScanIteration> ParseIteration(ordered_json json, const fs::path& path) 
     it.coverable_area_m2 = coverage.Number("coverable_area_m2");
     it.single_view_of_coverable = coverage.Number("single_view_of_coverable");
     it.seen_of_coverable = coverage.Number("seen_of_coverable");
+    // Absent or null: not planned by views (the survey, a baseline) or an
+    // older file.
+    it.predicted_covered_of_coverable = std::numeric_limits<double>::quiet_NaN();
+    if (json.contains("predicted") && json.at("predicted").is_object()) {
+      FieldReader predicted(r.Child("predicted"), r.Path("predicted"), source);
+      it.predicted_covered_of_coverable =
+          predicted.Number("covered_of_coverable", std::numeric_limits<double>::quiet_NaN());
+      RETURN_IF_ERROR(predicted.status());
+    }
+    if (json.contains("efficiency") && json.at("efficiency").is_object()) {
+      FieldReader efficiency(r.Child("efficiency"), r.Path("efficiency"), source);
+      const double nan = std::numeric_limits<double>::quiet_NaN();
+      it.efficiency = efficiency.Number("e", nan);
+      it.efficiency_with_survey = efficiency.Number("e_with_survey", nan);
+      it.flight_min_per_100m2 = efficiency.Number("flight_min_per_100m2", nan);
+      it.colmap_s_per_photo = efficiency.Number("colmap_s_per_photo", nan);
+      RETURN_IF_ERROR(efficiency.status());
+    }
     // null: not reconstructed (ScanIteration::reconstructed).
     it.reconstructed = !(json.contains("model") && json.at("model").is_null());
     FieldReader model(it.reconstructed ? sub("model") : kEmpty, r.Path("model"), source);
@@ -545,6 +565,12 @@ class ScanRun {
   StatusOr<std::unique_ptr<PlanningSpace>> BuildPlanningSpace(int it) const;
   // The flight planner's options over `space` (also the views' flight zone).
   ViewMissionOptions MissionOptions(const PlanningSpace& space) const;
+  // views.json's "predicted": the coverage of `preview` in the ROI by the
+  // photos of `model` and the views of `plan`, by the loop's coverage
+  // options (`flyable`, when given, as the coverable test's reach).
+  StatusOr<ordered_json> PredictedCoverage(const TriangleMesh& preview, const ColmapModel& model,
+                                           const ViewPlan& plan,
+                                           const CandidatePositionTest& flyable) const;
 
   Status Survey();
   // False in *any_views when view planning found nothing to photograph.
@@ -687,6 +713,37 @@ StatusOr<std::unique_ptr<ScanRun::PlanningSpace>> ScanRun::BuildPlanningSpace(in
   return space;
 }
 
+StatusOr<ordered_json> ScanRun::PredictedCoverage(const TriangleMesh& preview,
+                                                  const ColmapModel& model, const ViewPlan& plan,
+                                                  const CandidatePositionTest& flyable) const {
+  Timer timer;
+  const TriangleMesh part = ScanTruthInRoi(preview, options_.roi);
+  ordered_json json = {{"of", "the preview mesh in the ROI, by the photos so far and the views"}};
+  if (part.triangles.empty()) {
+    json["covered_of_coverable"] = nullptr;
+    return json;
+  }
+  ASSIGN_OR_RETURN(const std::unique_ptr<RayCaster> caster, RayCaster::Build(preview));
+  ASSIGN_OR_RETURN(std::vector<CoverageView> views, CoverageViewsFromModel(model));
+  for (const PlannedView& view : plan.views) {
+    views.push_back({.camera = plan.camera,
+                     .cam_from_world = CamFromWorldFromYawPitch(view.position, view.yaw_deg,
+                                                                view.gimbal_pitch_deg)});
+  }
+  const CoverageOptions coverage_options = ScanCoverageOptions(options_);
+  ASSIGN_OR_RETURN(const CoverageResult coverage,
+                   ComputeCoverage(part, *caster, views, coverage_options, flyable));
+  json["covered_of_coverable"] = coverage.covered_of_coverable;
+  json["covered_area_m2"] = coverage.covered_area_m2;
+  json["coverable_area_m2"] = coverage.coverable_area_m2;
+  json["seen_of_coverable"] = coverage.seen_of_coverable;
+  json["views"] = views.size();
+  LogInfo(
+      "scan: iteration plan expects {:.1f} % of the preview's coverable surface covered ({:.1f} s)",
+      100.0 * coverage.covered_of_coverable, timer.ElapsedSeconds());
+  return json;
+}
+
 ViewMissionOptions ScanRun::MissionOptions(const PlanningSpace& space) const {
   ViewMissionOptions mission_options;
   mission_options.method = thesis_ ? FlightPlanMethod::kThesis : FlightPlanMethod::kDefault;
@@ -741,8 +798,15 @@ Status ScanRun::Views(int it, bool* any_views) {
       return zone->ReachableCellFor(p).has_value();
     })
                                             : CandidatePredicate();
+    const double setup_s = timer_.ElapsedSeconds();
     ASSIGN_OR_RETURN(PlanViewsResult views,
                      PlanViews(space->preview, observed, options_.camera, view_options, flyable));
+    std::string stages = fmt::format("planning space and zone {:.2f} s", setup_s);
+    for (const auto& [stage, seconds] : views.seconds) {
+      stages += fmt::format(", {} {:.2f} s", stage, seconds);
+    }
+    LogInfo("scan: iteration {} views: {} of {} candidates; {}", it, views.plan.views.size(),
+            views.num_candidates, stages);
     if (views.plan.views.empty() && views.rejected_not_flyable > 0) {
       // Say why the loop stops: every candidate lies where no flight goes.
       LogWarning(
@@ -750,6 +814,13 @@ Status ScanRun::Views(int it, bool* any_views) {
           "(the flight zone has {} reachable cells of {} m); the loop stops",
           it, views.rejected_not_flyable, zone ? zone->num_reachable_cells() : 0,
           MissionOptions(*space).zone.resolution_m);
+    }
+    // What the plan expects: the coverage of the preview (in the ROI) by
+    // the photos so far and the planned views, measured as the truth is
+    // (the report puts it beside the measured figure).
+    if (!views.plan.views.empty()) {
+      ASSIGN_OR_RETURN(views.plan.report["predicted"],
+                       PredictedCoverage(space->preview, space->model, views.plan, flyable));
     }
     RETURN_IF_ERROR(WriteViewPlan(views.plan, path));
   }
@@ -765,9 +836,16 @@ Status ScanRun::Plan(int it) {
   if (!done) {
     ASSIGN_OR_RETURN(const ViewPlan plan, ReadViewPlan(Dir(it) / "views.json"));
     ASSIGN_OR_RETURN(const std::unique_ptr<PlanningSpace> space, BuildPlanningSpace(it));
+    const double setup_s = timer_.ElapsedSeconds();
     ASSIGN_OR_RETURN(
         ViewMissionResult planned,
         PlanViewMission(*space->caster, plan, hover_, MissionOptions(*space), space->known_free));
+    std::string stages = fmt::format("planning space {:.2f} s", setup_s);
+    for (const auto& [stage, seconds] : planned.seconds) {
+      stages += fmt::format(", {} {:.2f} s", stage, seconds);
+    }
+    LogInfo("scan: iteration {} plan: {} views flown in {} flights; {}", it, planned.num_flown,
+            planned.mission.flights.size(), stages);
     planned.mission.takeoff_in_enu = options_.home;
     RETURN_IF_ERROR(WriteMission(planned.mission, path));
   }
@@ -890,12 +968,57 @@ StatusOr<ScanIteration> ScanRun::Report(int it, const fs::path& dir, const Colma
                   {"points_metrics", ReconMetricsJson(points)},
                   {"preview_mesh_metrics", ReconMetricsJson(surface)}};
   }
+  // What the views expected (views.json's "predicted"), beside the measured.
+  ordered_json predicted = nullptr;
+  if (fs::exists(dir / "views.json")) {
+    ASSIGN_OR_RETURN(const ordered_json views, ReadJson(dir / "views.json", "views"));
+    if (views.is_object() && views.contains("predicted")) predicted = views.at("predicted");
+  }
+  // Capture efficiency (DESIGN.md): the photos after the survey against two
+  // footprints per covered square metre, flight minutes (survey included)
+  // per 100 m^2 covered, and COLMAP's seconds per new photo.
+  const double footprint_m2 = static_cast<double>(options_.camera.width) * options_.camera.height *
+                              options_.target_gsd_m_per_px * options_.target_gsd_m_per_px;
+  const int survey_photos =
+      it == 0 ? static_cast<int>(poses.images.size()) : result_.per_iteration.front().total_photos;
+  const int planned_photos = static_cast<int>(poses.images.size()) - survey_photos;
+  double flight_time_s = time.total_s;
+  if (it == -1) {
+    flight_time_s += result_.per_iteration.front().time_s;
+  } else {
+    for (const ScanIteration& before : result_.per_iteration) {
+      if (before.iteration < it) flight_time_s += before.time_s;
+    }
+  }
+  const double covered_m2 = coverage_reader.Number("covered_area_m2");
+  RETURN_IF_ERROR(coverage_reader.status());
+  const std::string recon_key = fmt::format("{:02d}/recon", it);
+  const double recon_s = step_times_.is_object() && step_times_.contains(recon_key) &&
+                                 step_times_.at(recon_key).is_number()
+                             ? step_times_.at(recon_key).get<double>()
+                             : 0.0;
+  auto number_or_null = [](bool ok, double value) {
+    return ok ? ordered_json(value) : ordered_json(nullptr);
+  };
+  const ordered_json efficiency = {
+      {"footprint_m2", footprint_m2},
+      {"planned_photos", planned_photos},
+      {"e", number_or_null(it != 0 && covered_m2 > 0.0,
+                           planned_photos * footprint_m2 / (2.0 * covered_m2))},
+      {"e_with_survey",
+       number_or_null(covered_m2 > 0.0, poses.images.size() * footprint_m2 / (2.0 * covered_m2))},
+      {"flight_min_per_100m2",
+       number_or_null(covered_m2 > 0.0, flight_time_s / 60.0 / (covered_m2 / 100.0))},
+      {"colmap_s_per_photo",
+       number_or_null(reconstructed && recon_s > 0.0 && new_photos > 0, recon_s / new_photos)}};
   const ordered_json json = {
       {"format", "scanplan-scan-iteration"},
       {"version", 1},
       {"iteration", it},
       {"new_photos", new_photos},
       {"total_photos", poses.images.size()},
+      {"predicted", predicted},
+      {"efficiency", efficiency},
       {"flight",
        {{"flights", mission.flights.size()},
         {"waypoints", mission.NumWaypoints()},

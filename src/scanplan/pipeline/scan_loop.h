@@ -112,13 +112,11 @@ struct ScanOptions {
   // "default" or "thesis" (the thesis's choices for views and flights).
   std::string method = "default";
   // Also target the preview's small triangles the photos so far do not
-  // cover (DeficiencyOptions::require_covered; the default method only).
-  // Measured: the castle's iteration 3 replanned from the same state gave
-  // 96.2 % with 1,835 new photos, against 95.7 % with 284 without it; the
-  // temple's fresh runs gave 83.9 / 92.9 / 95.0 % (94.975) after iterations
-  // 1-3 with 214 / 364 / 466 photos, against 81.7 / 89.9 / 92.8 % with
-  // 110 / 234 / 257 without it.
-  bool uncovered_targets = false;
+  // cover (DeficiencyOptions::require_covered): the default method's one
+  // selection over all targets pays for the area, not for the targets, so
+  // every surface not yet covered is one. The thesis method ignores it (it
+  // targets large triangles only).
+  bool uncovered_targets = true;
   // The views' largest angle from a target's normal, degrees, in (0, 90)
   // (CameraConeOptions::practical_angle_deg; the coverage allows 60).
   // Measured on the temple (--targets uncovered, its iteration 3 replanned
@@ -215,6 +213,19 @@ struct ScanIteration {
   double accuracy_median_m = 0.0;
   double completeness_5cm = 0.0;
   double completeness_10cm = 0.0;
+  // The coverage its views expected of the preview (views.json's
+  // "predicted"), beside covered_of_coverable; NaN for the survey, a
+  // baseline or a plan without views.
+  double predicted_covered_of_coverable = 0.0;
+  // Capture efficiency (DESIGN.md): E = the photos after the survey x the
+  // footprint at the target GSD / (2 x covered area) (NaN for the survey);
+  // the same with the survey's photos; flight minutes of every flight so
+  // far, survey included, per 100 m^2 covered; COLMAP's seconds per new
+  // photo (NaN when not reconstructed). NaN also when nothing is covered.
+  double efficiency = 0.0;
+  double efficiency_with_survey = 0.0;
+  double flight_min_per_100m2 = 0.0;
+  double colmap_s_per_photo = 0.0;
   nlohmann::ordered_json json;  // the whole file
 };
 

@@ -63,9 +63,8 @@ TEST_F(ScanLoopTest, BadOptionsAreNamed) {
   EXPECT_THAT(options.Check().message(), HasSubstr("ScanOptions::max_iterations = -1"));
   options = BoxScan(dir_ / "box.ply");
   options.uncovered_targets = true;
+  options.method = "thesis";  // the thesis ignores it: large triangles only
   EXPECT_TRUE(options.Check().ok()) << options.Check().ToString();
-  options.method = "thesis";
-  EXPECT_THAT(options.Check().message(), HasSubstr("ScanOptions::uncovered_targets needs method"));
   options = BoxScan(dir_ / "box.ply");
   options.point_margin_m = 0;
   EXPECT_TRUE(options.Check().ok()) << options.Check().ToString();

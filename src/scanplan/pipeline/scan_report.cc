@@ -74,6 +74,13 @@ Status CoverageFigures(const CoverageResult& coverage, const Eigen::AlignedBox3d
 }
 
 std::string Percent(double fraction) { return fmt::format("{:.1f}", 100.0 * fraction); }
+// "–" for a figure that does not apply (NaN).
+std::string PercentOrDash(double fraction) {
+  return std::isnan(fraction) ? std::string("–") : Percent(fraction);
+}
+std::string NumberOrDash(double value, int decimals) {
+  return std::isnan(value) ? std::string("–") : fmt::format("{:.{}f}", value, decimals);
+}
 
 // What was missed, by material of the ground truth (the castle's ground
 // against its walls), the most uncovered area first; with the
@@ -257,19 +264,28 @@ Status WriteScanReport(const ScanOptions& options, const ScanResult& result, con
   md += "## Iterations\n\n";
   md +=
       "| iteration | new photos | photos | flights | length (m) | time (min) | min clearance to "
-      "truth (m) | covered % | single-view % | seen % | points | accuracy median (cm) | "
-      "completeness 10 cm % |\n";
-  md += "|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n";
+      "truth (m) | predicted % | covered % | single-view % | seen % | E | flight min per 100 "
+      "m² | COLMAP s per photo | points | accuracy median (cm) | completeness 10 cm % |\n";
+  md += "|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n";
   for (const ScanIteration& it : result.per_iteration) {
     md += fmt::format(
-        "| {} | {} | {} | {} | {:.0f} | {:.1f} | {:.2f} | {} | {} | {} | {} | {:.2f} | "
-        "{} |\n",
+        "| {} | {} | {} | {} | {:.0f} | {:.1f} | {:.2f} | {} | {} | {} | {} | {} | {} | {} | {} | "
+        "{:.2f} | {} |\n",
         it.iteration, it.new_photos, it.total_photos, it.flights, it.length_m, it.time_s / 60.0,
-        it.min_clearance_m, Percent(it.covered_of_coverable), Percent(it.single_view_of_coverable),
-        Percent(it.seen_of_coverable), it.points, 100.0 * it.accuracy_median_m,
-        Percent(it.completeness_10cm));
+        it.min_clearance_m, PercentOrDash(it.predicted_covered_of_coverable),
+        Percent(it.covered_of_coverable), Percent(it.single_view_of_coverable),
+        Percent(it.seen_of_coverable), NumberOrDash(it.efficiency, 2),
+        NumberOrDash(it.flight_min_per_100m2, 2), NumberOrDash(it.colmap_s_per_photo, 2), it.points,
+        100.0 * it.accuracy_median_m, Percent(it.completeness_10cm));
   }
   md +=
+      "\nPredicted: the coverage the iteration's views expected, of the preview mesh the "
+      "views were planned on (in the ROI), by the photos so far and the views, measured the "
+      "way the covered figure is measured on the ground truth. E: the photos after the survey "
+      "times one photo's footprint at the target GSD, over twice the covered area (1 is a "
+      "perfect tiling of two views; DESIGN.md). Flight minutes: every flight so far, the "
+      "survey's included. COLMAP seconds: the reconstruction step over the iteration's new "
+      "photos.\n"
       "\nCovered: seen by at least two photos at the target GSD, within 60 degrees of the "
       "surface normal, unoccluded, with at least 5 degrees between them (DESIGN.md, \"What is "
       "measured\"), as a share of the coverable surface: what a camera at the GSD's distance, "

@@ -35,9 +35,9 @@ using nlohmann::ordered_json;
 
 // Flight colours: matplotlib's tab10 without its orange, which the viewer
 // gives the triangles with too little detail.
-constexpr std::array<const char*, 9> kFlightColours = {"#1f77b4", "#2ca02c", "#d62728", "#9467bd",
-                                                       "#8c564b", "#e377c2", "#7f7f7f", "#bcbd22",
-                                                       "#17becf"};
+constexpr std::array<const char*, 9> kFlightColours = {"#1f77b4", "#2ca02c", "#d62728",
+                                                       "#9467bd", "#8c564b", "#e377c2",
+                                                       "#7f7f7f", "#bcbd22", "#17becf"};
 const Eigen::Vector3f kOutsideRoiGrey(0.72f, 0.72f, 0.70f);
 
 std::string Hex(const Eigen::Vector3f& rgb) {

@@ -30,6 +30,7 @@
 // -90 = nadir).
 
 #include <Eigen/Core>
+#include <cstdint>
 #include <limits>
 #include <span>
 #include <vector>
@@ -59,6 +60,12 @@ struct ViewTarget {
   std::vector<Eigen::Vector3d> sample_normals;
   // Surface area each sample stands for, m^2, >= 0 (same size).
   std::vector<double> sample_areas;
+  // Per sample: 1 when it is an orientation hypothesis of another sample
+  // (the same point with another normal the surface may truly have,
+  // plan_views.h), 0 for a sample of the surface itself. Empty = all 0;
+  // otherwise the same size. Hypotheses are scored like any sample but
+  // left out of the coverage figures.
+  std::vector<uint8_t> sample_is_hypothesis;
 };
 
 struct CameraConeOptions {

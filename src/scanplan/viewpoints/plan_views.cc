@@ -74,6 +74,45 @@ TriangleMesh SplatMesh(const std::vector<SurfaceTarget>& targets) {
   return mesh;
 }
 
+void AddSample(const Eigen::Vector3d& position, const Eigen::Vector3d& normal, double area,
+               bool hypothesis, ViewTarget* target) {
+  target->sample_positions.push_back(position);
+  target->sample_normals.push_back(normal);
+  target->sample_areas.push_back(area);
+  target->sample_is_hypothesis.push_back(hypothesis ? 1 : 0);
+}
+
+// The other orientations the true surface under a sample with unit normal
+// n may have (PlanViewsOptions::hypothesis_weight): upright (n turned
+// level, when n is at least 10 degrees from level and from vertical) and
+// level (straight up, when n faces up between 11 and 80 degrees from
+// vertical).
+std::vector<Eigen::Vector3d> OrientationHypotheses(const Eigen::Vector3d& n) {
+  constexpr double kSin10 = 0.17364817766693033;
+  std::vector<Eigen::Vector3d> out;
+  const double horizontal = n.head<2>().norm();
+  if (std::abs(n.z()) >= kSin10 && horizontal > 0.2) {
+    out.emplace_back(n.x() / horizontal, n.y() / horizontal, 0.0);
+  }
+  if (n.z() > 0.2 && n.z() < 0.98) out.push_back(Eigen::Vector3d::UnitZ());
+  return out;
+}
+
+// What the selection expects of its views, on the targets' samples.
+ordered_json SelectionJson(const ViewSelectionResult& selection) {
+  const double total = selection.total_area_m2;
+  return {{"target_area_m2", total},
+          {"covered_area_m2", selection.covered_area_m2},
+          {"covered_fraction", total > 0.0 ? selection.covered_area_m2 / total : 0.0},
+          {"single_view_area_m2", selection.single_view_area_m2},
+          {"existing_covered_area_m2", selection.existing_covered_area_m2},
+          {"achievable_area_m2", selection.achievable_area_m2},
+          {"greedy_views", selection.greedy_views},
+          {"removed_views", selection.removed_views},
+          {"swaps", selection.swaps},
+          {"estimated_time_s", selection.estimated_time_s}};
+}
+
 // The options with the GSD and target_all fields filled in from the top.
 PlanViewsOptions Resolved(const PlanViewsOptions& options, const Camera& camera) {
   PlanViewsOptions o = options;
@@ -95,6 +134,26 @@ Status PlanViewsOptions::Check() const {
     return InvalidArgumentError(fmt::format(
         "PlanViewsOptions::target_gsd_m_per_px = {} must be > 0 and finite (metres per pixel)",
         target_gsd_m_per_px));
+  }
+  if (!(hypothesis_weight >= 0.0 && hypothesis_weight <= 10.0)) {
+    return InvalidArgumentError(fmt::format(
+        "PlanViewsOptions::hypothesis_weight = {} must be in [0, 10] (0 = no orientation "
+        "hypotheses)",
+        hypothesis_weight));
+  }
+  if (distance_factors.empty()) {
+    return InvalidArgumentError(
+        "PlanViewsOptions::distance_factors is empty: give at least 1 (the target GSD's "
+        "distance)");
+  }
+  for (const double factor : distance_factors) {
+    if (!(factor >= 1.0 && factor <= selection.gsd_tolerance)) {
+      return InvalidArgumentError(fmt::format(
+          "PlanViewsOptions::distance_factors holds {}: each must be in [1, "
+          "selection.gsd_tolerance = {}] (farther, the look-at itself is coarser than the GSD "
+          "allows)",
+          factor, selection.gsd_tolerance));
+    }
   }
   if (!(wide_angle_deg > 0.0 && wide_angle_deg < 90.0)) {
     return InvalidArgumentError(fmt::format(
@@ -188,9 +247,14 @@ StatusOr<PlanViewsResult> PlanViews(const std::variant<TriangleMesh, PointCloud>
     ViewTarget target{.look_at = caster->ClosestPoint(cluster.centroid).point,
                       .normal = cluster.mean_normal};
     for (const int member : cluster.members) {
-      target.sample_positions.push_back(targets[member].position);
-      target.sample_normals.push_back(targets[member].normal);
-      target.sample_areas.push_back(targets[member].area_m2);
+      AddSample(targets[member].position, targets[member].normal, targets[member].area_m2, false,
+                &target);
+      if (o.hypothesis_weight > 0.0) {
+        for (const Eigen::Vector3d& normal : OrientationHypotheses(targets[member].normal)) {
+          AddSample(targets[member].position, normal, o.hypothesis_weight * targets[member].area_m2,
+                    true, &target);
+        }
+      }
     }
     view_targets.push_back(std::move(target));
   }
@@ -198,55 +262,68 @@ StatusOr<PlanViewsResult> PlanViews(const std::variant<TriangleMesh, PointCloud>
   // already cut to the ROI).
   CameraConeStats cone_stats;
   const Polygon2d& view_region = o.view_region.vertices.empty() ? o.roi : o.view_region;
-  ASSIGN_OR_RETURN(std::vector<CandidateView> candidates,
-                   CameraCones(view_targets, camera, *caster, view_region, o.cones, &cone_stats));
-  result.rejected_not_flyable = KeepFlyable(flyable, &candidates);
-  std::vector<int> per_target = CandidatesPerTarget(candidates, view_targets.size());
+  std::vector<CandidateView> candidates;
+  std::vector<char> widened(view_targets.size(), 0);
+  for (const double factor : o.distance_factors) {
+    // The cones at this distance: the target GSD's times the factor.
+    CameraConeOptions cones = o.cones;
+    cones.target_gsd_m_per_px = o.target_gsd_m_per_px * factor;
+    CameraConeStats stats;
+    ASSIGN_OR_RETURN(std::vector<CandidateView> ring,
+                     CameraCones(view_targets, camera, *caster, view_region, cones, &stats));
+    result.rejected_not_flyable += KeepFlyable(flyable, &ring);
+    cone_stats.candidates_tried += stats.candidates_tried;
+    cone_stats.rejected_line_of_sight += stats.rejected_line_of_sight;
+    cone_stats.rejected_clearance += stats.rejected_clearance;
+    cone_stats.rejected_roi += stats.rejected_roi;
+    cone_stats.rejected_pitch += stats.rejected_pitch;
+    cone_stats.rejected_height += stats.rejected_height;
+    const std::vector<int> per_target = CandidatesPerTarget(ring, view_targets.size());
 
-  // ---- 3b. The wide cone for the targets the practical one leaves with
-  // fewer than two flyable candidates.
-  if (o.wide_angle_deg > o.cones.practical_angle_deg) {
-    std::vector<int> narrow;  // indices into view_targets
-    std::vector<ViewTarget> narrow_targets;
-    for (size_t t = 0; t < view_targets.size(); ++t) {
-      if (per_target[t] < 2) {
-        narrow.push_back(static_cast<int>(t));
-        narrow_targets.push_back(view_targets[t]);
+    // The wide cone for the targets the practical one leaves with fewer
+    // than two flyable candidates at this distance.
+    if (o.wide_angle_deg > o.cones.practical_angle_deg) {
+      std::vector<int> narrow;  // indices into view_targets
+      std::vector<ViewTarget> narrow_targets;
+      for (size_t t = 0; t < view_targets.size(); ++t) {
+        if (per_target[t] < 2) {
+          narrow.push_back(static_cast<int>(t));
+          narrow_targets.push_back(view_targets[t]);
+        }
+      }
+      CameraConeOptions wide = cones;
+      wide.practical_angle_deg = o.wide_angle_deg;
+      ASSIGN_OR_RETURN(std::vector<CandidateView> wide_candidates,
+                       CameraCones(narrow_targets, camera, *caster, view_region, wide));
+      KeepFlyable(flyable, &wide_candidates);
+      const std::vector<int> wide_per_target =
+          CandidatesPerTarget(wide_candidates, narrow_targets.size());
+      std::vector<char> widen(view_targets.size(), 0);
+      for (size_t i = 0; i < narrow.size(); ++i) {
+        if (wide_per_target[i] > per_target[narrow[i]]) widen[narrow[i]] = widened[narrow[i]] = 1;
+      }
+      std::erase_if(ring, [&](const CandidateView& view) { return widen[view.target] != 0; });
+      for (CandidateView& view : wide_candidates) {
+        view.target = narrow[view.target];
+        if (widen[view.target] != 0) ring.push_back(std::move(view));
       }
     }
-    CameraConeOptions wide = o.cones;
-    wide.practical_angle_deg = o.wide_angle_deg;
-    ASSIGN_OR_RETURN(std::vector<CandidateView> wide_candidates,
-                     CameraCones(narrow_targets, camera, *caster, view_region, wide));
-    KeepFlyable(flyable, &wide_candidates);
-    const std::vector<int> wide_per_target =
-        CandidatesPerTarget(wide_candidates, narrow_targets.size());
-    std::vector<char> widened(view_targets.size(), 0);
-    for (size_t i = 0; i < narrow.size(); ++i) {
-      if (wide_per_target[i] > per_target[narrow[i]]) widened[narrow[i]] = 1;
-    }
-    // The kept narrow candidates and the wide ones, back in target order.
-    std::vector<CandidateView> merged;
-    for (CandidateView& view : candidates) {
-      if (widened[view.target] == 0) merged.push_back(std::move(view));
-    }
-    for (CandidateView& view : wide_candidates) {
-      view.target = narrow[view.target];
-      if (widened[view.target] != 0) merged.push_back(std::move(view));
-    }
-    std::stable_sort(
-        merged.begin(), merged.end(),
-        [](const CandidateView& a, const CandidateView& b) { return a.target < b.target; });
-    candidates = std::move(merged);
-    result.widened_targets = static_cast<int>(std::count(widened.begin(), widened.end(), 1));
-    per_target = CandidatesPerTarget(candidates, view_targets.size());
+    for (CandidateView& view : ring) candidates.push_back(std::move(view));
   }
+  // Target order (each target's rings in factor order, nearest the axis
+  // first), so the selection's ties do not depend on the factors' order.
+  std::stable_sort(
+      candidates.begin(), candidates.end(),
+      [](const CandidateView& a, const CandidateView& b) { return a.target < b.target; });
+  result.widened_targets = static_cast<int>(std::count(widened.begin(), widened.end(), 1));
+  const std::vector<int> per_target = CandidatesPerTarget(candidates, view_targets.size());
   result.num_candidates = static_cast<int>(candidates.size());
   mark("camera_cones");
 
   // ---- 4. Views.
   ASSIGN_OR_RETURN(result.selection,
-                   SelectViews(candidates, view_targets, camera, *caster, o.selection));
+                   SelectViews(candidates, view_targets, camera, *caster, o.selection,
+                               SelectionContext{.existing = observed, .start = o.home}));
   const ViewSelectionResult& selection = result.selection;
   mark("selection");
 
@@ -271,6 +348,12 @@ StatusOr<PlanViewsResult> PlanViews(const std::variant<TriangleMesh, PointCloud>
          {"points", c.members.size()},
          {"candidates", per_target[i]},
          {"views", selection.views_per_target.empty() ? 0 : selection.views_per_target[i]}});
+  }
+  ordered_json unseen = ordered_json::array();
+  for (const UnseenTarget& t : selection.unseen_targets) {
+    unseen.push_back({{"cluster", t.target},
+                      {"look_at", Vec3Json(view_targets[t.target].look_at)},
+                      {"area_m2", t.area_m2}});
   }
   ViewPlan& plan = result.plan;
   plan = ViewPlan{.camera = camera,
@@ -304,8 +387,9 @@ StatusOr<PlanViewsResult> PlanViews(const std::variant<TriangleMesh, PointCloud>
         {"pitch", cone_stats.rejected_pitch},
         {"not_flyable", result.rejected_not_flyable}}},
       {"widened_targets", result.widened_targets},
-      {"covered_area_m2", selection.covered_area_m2},
-      {"target_area_m2", selection.total_area_m2},
+      {"distance_factors", o.distance_factors},
+      {"selection", SelectionJson(selection)},
+      {"unseen_targets", unseen},
   };
   for (size_t i = 0; i < targets.size(); ++i) {
     result.inspection.positions.push_back(targets[i].position);

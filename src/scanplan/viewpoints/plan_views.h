@@ -60,6 +60,22 @@ struct PlanViewsOptions {
   // past the practical angle is the only place such a target has them.
   // Degrees, in (0, 90); at or below the practical angle: off.
   double wide_angle_deg = 55.0;
+  // Candidates lie on each target's cone at the target GSD's distance times
+  // each of these factors: farther, one photo sees more surface, and the
+  // selection's GSD test (up to selection.gsd_tolerance times the target)
+  // still holds near the look-at. Each in [1, selection.gsd_tolerance],
+  // not empty.
+  std::vector<double> distance_factors = {1.0, 1.2};
+  // Orientation hypotheses: a preview's triangles bridge the gaps between
+  // sparse points, so near the ground and at edges its normals are often
+  // tens of degrees off the truth (a slope from a wall's top to the
+  // ground where the wall stands upright). Each target sample is also
+  // scored as upright (its normal turned level) and as level (facing up),
+  // where those differ from its own by more than 10 degrees, with this
+  // times its area: most built surfaces are one or the other. Hypotheses
+  // steer the selection only; the coverage figures leave them out. >= 0,
+  // <= 10; 0 = off.
+  double hypothesis_weight = 1.0;
   // The stages' options. The GSD fields (deficiency.target_gsd_m_per_px,
   // deficiency.max_subdivided_edge_m, cones.target_gsd_m_per_px,
   // selection.target_gsd_m_per_px) and deficiency.target_all are set from
@@ -105,7 +121,8 @@ struct PlanViewsResult {
 };
 
 // Plans views for `surface` with `camera`; `observed` are the photos taken
-// so far (for the textureless test; may be empty). The views keep
+// so far (for the textureless test, and what they cover counts in the
+// selection; may be empty). The views keep
 // options.cones.clearance_m from the surface. With `flyable`, only the
 // candidates it accepts are offered to the selection, so a target whose
 // best view the drone cannot reach gets the best one it can (rather than a

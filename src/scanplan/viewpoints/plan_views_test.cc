@@ -34,7 +34,8 @@ TEST(PlanViewsTest, TheBoxInFullCoverageGetsViewsOfItsSidesAndTop) {
   // Full coverage of the 10 m box (12 triangles of 50 m^2, split to 1.2 m
   // edges): views for the four sides and the top, none for the bottom
   // (facing the ground, no cone candidate can look up at it), all at the
-  // 1 cm GSD distance (5.54 m) from their look-at.
+  // 1 cm GSD distance (5.54 m) from their look-at or 1.2 times it (the
+  // default distance_factors).
   const PlanViewsResult result =
       PlanViews(Box(), {}, TestCamera(),
                 PlanViewsOptions{.target_gsd_m_per_px = 0.01, .target_all = true})
@@ -43,7 +44,8 @@ TEST(PlanViewsTest, TheBoxInFullCoverageGetsViewsOfItsSidesAndTop) {
   ASSERT_FALSE(result.plan.views.empty());
   bool sees_top = false;
   for (const PlannedView& view : result.plan.views) {
-    EXPECT_NEAR((view.position - view.look_at).norm(), TestCamera().DistanceForGsd(0.01), 1e-6);
+    const double ratio = (view.position - view.look_at).norm() / TestCamera().DistanceForGsd(0.01);
+    EXPECT_TRUE(std::abs(ratio - 1.0) < 1e-9 || std::abs(ratio - 1.2) < 1e-9) << ratio;
     EXPECT_GT(view.look_at.z(), 1e-6) << "nothing looks at the bottom face";
     sees_top = sees_top || view.look_at.z() > 10.0 - 1e-6;
   }
