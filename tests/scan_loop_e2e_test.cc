@@ -166,7 +166,7 @@ TEST_F(ScanLoopE2eTest, ImprovesCoverageSafelyAndResumesToTheSameFiles) {
       EXPECT_GT(t.seconds, 0.0) << "the first run's time is kept: " << t.step;
     }
   }
-  EXPECT_EQ(resumed_steps, 6);  // survey, fly, eval, recon of 0; views, plan of 1
+  EXPECT_EQ(resumed_steps, 7);  // survey, fly, eval, recon of 0; views, predict, plan of 1
   for (const char* file :
        {"iter_01/mission.json", "iter_01/flight/sparse/images.txt", "iter_01/eval.json"}) {
     EXPECT_EQ(Slurp(killed / file), Slurp(whole / file)) << file;

@@ -39,6 +39,8 @@ struct ScanArgs {
   std::string method = "default";
   std::string targets = "uncovered";
   double practical_angle_deg = ScanOptions{}.practical_angle_deg;
+  double min_view_gain = ScanOptions{}.min_view_gain;
+  double hypothesis_weight = ScanOptions{}.hypothesis_weight;
   double wide_angle_deg = ScanOptions{}.wide_angle_deg;
   double max_flight_time_s = ScanOptions{}.max_flight_time_s;
   double target_coverage = ScanOptions{}.target_coverage;
@@ -112,6 +114,8 @@ Status Run(const ScanArgs& args) {
   options.method = args.method;
   options.uncovered_targets = args.targets == "uncovered";
   options.practical_angle_deg = args.practical_angle_deg;
+  options.min_view_gain = args.min_view_gain;
+  options.hypothesis_weight = args.hypothesis_weight;
   options.wide_angle_deg = args.wide_angle_deg;
   options.max_flight_time_s = args.max_flight_time_s;
   options.target_coverage = args.target_coverage;
@@ -219,6 +223,14 @@ Command RegisterScan(CLI::App& app) {
                   "deficient (the preview's large triangles) or uncovered (also its small ones "
                   "the photos so far do not cover: more photos, more coverage)")
       ->check(CLI::IsMember({"deficient", "uncovered"}))
+      ->capture_default_str();
+  sub->add_option("--min-gain", args->min_view_gain,
+                  "The least a view must add to be flown: a fraction of one photo's footprint "
+                  "per 3 s of flight (hover and photo; travel counts too)")
+      ->capture_default_str();
+  sub->add_option("--hypotheses", args->hypothesis_weight,
+                  "Weight of each target sample's upright and level orientation hypotheses (the "
+                  "preview's normals may be off; 0 = off)")
       ->capture_default_str();
   sub->add_option("--practical-angle", args->practical_angle_deg,
                   "Views' largest angle from a target's normal, degrees (more: more views, more "

@@ -177,7 +177,7 @@ Status Run(const ViewsArgs& args) {
   double total_s = read_s;
   for (const auto& [stage, s] : result.seconds) {
     stages += fmt::format(" {} {:.2f}s", stage, s);
-    total_s += s;
+    if (stage.find('/') == std::string::npos) total_s += s;  // parts are not added twice
   }
   const ViewSelectionResult& selection = result.selection;
   std::printf(

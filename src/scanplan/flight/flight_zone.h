@@ -119,6 +119,9 @@ class FlightZone {
 
   // Labels are ZoneCell values.
   const VoxelGrid& grid() const { return grid_; }
+  // The mesh the zone keeps clearance from (Build's caster).
+  const RayCaster& caster() const { return *caster_; }
+  const FlightRegion& region() const { return region_; }
   const FlightZoneOptions& options() const { return options_; }
   const Eigen::Vector3i& home_cell() const { return home_cell_; }
   int64_t num_safe_cells() const { return num_safe_cells_; }

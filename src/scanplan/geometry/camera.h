@@ -13,11 +13,10 @@
 //   OPENCV          fx, fy, cx, cy, k1, k2, p1, p2
 // Model ids equal COLMAP's, so they round-trip through cameras.bin.
 
+#include <Eigen/Core>
 #include <string>
 #include <string_view>
 #include <vector>
-
-#include <Eigen/Core>
 
 #include "scanplan/util/status.h"
 

@@ -3,10 +3,10 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
-#include "scanplan/geometry/primitives.h"
-
 #include <cmath>
 #include <limits>
+
+#include "scanplan/geometry/primitives.h"
 
 namespace scanplan {
 namespace {
@@ -147,8 +147,9 @@ TEST(SampleSurfaceTest, StratifiedCountsPerFaceMatchAreasExactly) {
 TEST(SampleSurfaceTest, IndependentCountsPerFaceMatchAreaRatios) {
   // 22000 samples: expected 2000, 3000, 6000 per face; binomial standard
   // deviations 43, 52, 67; allow 5 of them.
-  const std::vector<SurfaceSample> samples = SampleSurface(
-      MakeBox({0, 0, 0}, {1, 2, 3}), {.count = 22000, .method = SurfaceSamplingMethod::kIndependent, .seed = 9});
+  const std::vector<SurfaceSample> samples =
+      SampleSurface(MakeBox({0, 0, 0}, {1, 2, 3}),
+                    {.count = 22000, .method = SurfaceSamplingMethod::kIndependent, .seed = 9});
   ASSERT_EQ(samples.size(), 22000u);
   const std::vector<int> counts = CountPerFace(samples);
   const double expected[6] = {2000, 2000, 3000, 3000, 6000, 6000};

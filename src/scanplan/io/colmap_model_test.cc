@@ -215,8 +215,8 @@ class ColmapModelTest : public ::testing::Test {
     // folder of folders that TearDown would leave behind.
     std::string name = info->name();
     std::replace(name.begin(), name.end(), '/', '_');
-    dir_ = fs::temp_directory_path() /
-           ("scanplan_colmap_" + std::to_string(::getpid()) + "_" + name);
+    dir_ =
+        fs::temp_directory_path() / ("scanplan_colmap_" + std::to_string(::getpid()) + "_" + name);
     fs::remove_all(dir_);
     fs::create_directories(dir_);
   }

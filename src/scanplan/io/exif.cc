@@ -1,12 +1,12 @@
 #include "scanplan/io/exif.h"
 
+#include <fmt/format.h>
+
 #include <charconv>
 #include <cmath>
+#include <exiv2/exiv2.hpp>
 #include <mutex>
 #include <string_view>
-
-#include <exiv2/exiv2.hpp>
-#include <fmt/format.h>
 
 #include "scanplan/io/image_io.h"
 #include "scanplan/util/log.h"

@@ -24,8 +24,9 @@ struct ExifData {
   // Image size in pixels: EXIF PixelXDimension/PixelYDimension, else
   // Image.ImageWidth/ImageLength, else the size of the image data itself.
   int width_px = 0, height_px = 0;
-  std::optional<double> focal_length_mm;       // Exif.Photo.FocalLength (true focal length)
-  std::optional<double> focal_length_35mm_mm;  // Exif.Photo.FocalLengthIn35mmFilm (0 = unknown -> empty)
+  std::optional<double> focal_length_mm;  // Exif.Photo.FocalLength (true focal length)
+  std::optional<double>
+      focal_length_35mm_mm;  // Exif.Photo.FocalLengthIn35mmFilm (0 = unknown -> empty)
   // WGS84 degrees from GPSLatitude/GPSLongitude (degrees, minutes, seconds)
   // with their Ref applied: south and west are negative.
   std::optional<double> latitude_deg, longitude_deg;
@@ -46,7 +47,8 @@ struct ExifData {
   // DJI XMP airframe attitude in degrees (same conventions as the gimbal).
   std::optional<double> flight_yaw_deg, flight_pitch_deg, flight_roll_deg;
   std::optional<double> relative_altitude_m;  // DJI XMP RelativeAltitude: metres above take-off
-  std::optional<double> absolute_altitude_m;  // DJI XMP AbsoluteAltitude (same reference as altitude_m)
+  std::optional<double>
+      absolute_altitude_m;        // DJI XMP AbsoluteAltitude (same reference as altitude_m)
   std::string datetime_original;  // Exif.Photo.DateTimeOriginal as stored, "YYYY:MM:DD HH:MM:SS"
 
   // True when both latitude and longitude are present.

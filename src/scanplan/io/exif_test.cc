@@ -1,17 +1,17 @@
 #include "scanplan/io/exif.h"
 
+#include <fmt/format.h>
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+#include <unistd.h>
+
 #include <cmath>
+#include <exiv2/exiv2.hpp>
 #include <fstream>
 #include <map>
 #include <sstream>
 #include <string>
 #include <vector>
-
-#include <exiv2/exiv2.hpp>
-#include <fmt/format.h>
-#include <gmock/gmock.h>
-#include <gtest/gtest.h>
-#include <unistd.h>
 
 #include "scanplan/io/image_io.h"
 
@@ -186,11 +186,12 @@ TEST(ExifRealDataTest, BrightonPhotosMatchExifSummary) {
   ASSERT_EQ(rows.size(), 18u);
   // Every column the CSV has, with the tolerance its printed precision allows.
   const std::vector<std::string> expected_columns = {
-      "SourceFile",        "FileName",          "Model",           "ImageWidth",
-      "ImageHeight",       "FocalLength",       "DateTimeOriginal", "GPSLatitude",
-      "GPSLongitude",      "GPSAltitude",       "RelativeAltitude", "AbsoluteAltitude",
-      "GimbalPitchDegree", "GimbalYawDegree",   "GimbalRollDegree", "FlightYawDegree",
-      "FlightPitchDegree", "FlightRollDegree"};
+      "SourceFile",        "FileName",          "Model",
+      "ImageWidth",        "ImageHeight",       "FocalLength",
+      "DateTimeOriginal",  "GPSLatitude",       "GPSLongitude",
+      "GPSAltitude",       "RelativeAltitude",  "AbsoluteAltitude",
+      "GimbalPitchDegree", "GimbalYawDegree",   "GimbalRollDegree",
+      "FlightYawDegree",   "FlightPitchDegree", "FlightRollDegree"};
   for (const std::string& column : expected_columns) ASSERT_TRUE(rows[0].count(column)) << column;
   ASSERT_EQ(rows[0].size(), expected_columns.size()) << "a new column needs a check here";
   auto number = [](const std::string& text) { return std::stod(text); };

@@ -1,13 +1,13 @@
 #include "scanplan/io/image_io.h"
 
-#include <cstdlib>
-#include <fstream>
-#include <string>
-
 #include <fmt/format.h>
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <unistd.h>
+
+#include <cstdlib>
+#include <fstream>
+#include <string>
 
 namespace scanplan {
 namespace {
@@ -109,8 +109,7 @@ TEST_F(ImageIoTest, DecodeImageFromMemory) {
 
 TEST_F(ImageIoTest, MissingFileIsNotFound) {
   const fs::path path = dir_ / "nope.png";
-  for (const Status& status :
-       {ReadImage(path).status(), ReadImageSize(path).status()}) {
+  for (const Status& status : {ReadImage(path).status(), ReadImageSize(path).status()}) {
     EXPECT_EQ(status.code(), StatusCode::kNotFound);
     EXPECT_THAT(status.message(), HasSubstr("nope.png: no such file"));
   }

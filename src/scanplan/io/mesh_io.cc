@@ -1,7 +1,17 @@
 #include "scanplan/io/mesh_io.h"
 
+#include <assimp/DefaultIOSystem.h>
+#include <assimp/config.h>
+#include <assimp/material.h>
+#include <assimp/postprocess.h>
+#include <assimp/scene.h>
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <array>
+#include <assimp/DefaultLogger.hpp>
+#include <assimp/Importer.hpp>
+#include <assimp/LogStream.hpp>
 #include <bit>
 #include <charconv>
 #include <cmath>
@@ -15,16 +25,6 @@
 #include <mutex>
 #include <optional>
 #include <string_view>
-
-#include <assimp/DefaultIOSystem.h>
-#include <assimp/DefaultLogger.hpp>
-#include <assimp/Importer.hpp>
-#include <assimp/LogStream.hpp>
-#include <assimp/config.h>
-#include <assimp/material.h>
-#include <assimp/postprocess.h>
-#include <assimp/scene.h>
-#include <fmt/format.h>
 
 #include "scanplan/io/image_io.h"
 #include "scanplan/util/log.h"
@@ -60,11 +60,11 @@ StatusOr<int> LoadTextureFile(const fs::path& model, std::string_view material_n
   if (auto it = cache.find(key); it != cache.end()) return it->second;
   StatusOr<Image> image = ReadImage(image_path);
   if (!image.ok()) {
-    const Status status = image.status().WithContext(fmt::format(
-        "{}: texture of material '{}'", model.string(), material_name));
+    const Status status = image.status().WithContext(
+        fmt::format("{}: texture of material '{}'", model.string(), material_name));
     if (!loading.ignore_missing) {
-      return Status(status.code(),
-                    status.message() + " (set MeshReadOptions::ignore_missing_textures to "
+      return Status(status.code(), status.message() +
+                                       " (set MeshReadOptions::ignore_missing_textures to "
                                        "read the mesh without it)");
     }
     LogWarning("{}; reading the mesh without it", status.message());
@@ -167,14 +167,26 @@ std::vector<std::string_view> SplitWords(std::string_view line) {
 }
 
 Slot VertexSlot(std::string_view name) {
-  static const std::pair<std::string_view, Slot> kSlots[] = {
-      {"x", Slot::kX},           {"y", Slot::kY},           {"z", Slot::kZ},
-      {"nx", Slot::kNx},         {"ny", Slot::kNy},         {"nz", Slot::kNz},
-      {"red", Slot::kRed},       {"green", Slot::kGreen},   {"blue", Slot::kBlue},
-      {"diffuse_red", Slot::kRed}, {"diffuse_green", Slot::kGreen}, {"diffuse_blue", Slot::kBlue},
-      {"s", Slot::kU},           {"t", Slot::kV},           {"u", Slot::kU},
-      {"v", Slot::kV},           {"texture_u", Slot::kU},   {"texture_v", Slot::kV},
-      {"texture_s", Slot::kU},   {"texture_t", Slot::kV}};
+  static const std::pair<std::string_view, Slot> kSlots[] = {{"x", Slot::kX},
+                                                             {"y", Slot::kY},
+                                                             {"z", Slot::kZ},
+                                                             {"nx", Slot::kNx},
+                                                             {"ny", Slot::kNy},
+                                                             {"nz", Slot::kNz},
+                                                             {"red", Slot::kRed},
+                                                             {"green", Slot::kGreen},
+                                                             {"blue", Slot::kBlue},
+                                                             {"diffuse_red", Slot::kRed},
+                                                             {"diffuse_green", Slot::kGreen},
+                                                             {"diffuse_blue", Slot::kBlue},
+                                                             {"s", Slot::kU},
+                                                             {"t", Slot::kV},
+                                                             {"u", Slot::kU},
+                                                             {"v", Slot::kV},
+                                                             {"texture_u", Slot::kU},
+                                                             {"texture_v", Slot::kV},
+                                                             {"texture_s", Slot::kU},
+                                                             {"texture_t", Slot::kV}};
   for (const auto& [slot_name, slot] : kSlots) {
     if (name == slot_name) return slot;
   }
@@ -206,14 +218,14 @@ StatusOr<PlyHeader> ParsePlyHeader(const fs::path& path, const std::vector<uint8
     ++line_number;
     if (last_line && line_number > 1 && line != "end_header") {
       return DataLossError(fmt::format(
-          "{}:{}: the file ends inside the PLY header, before end_header; is it truncated?",
-          name, line_number));
+          "{}:{}: the file ends inside the PLY header, before end_header; is it truncated?", name,
+          line_number));
     }
     if (line_number == 1) {
       if (line != "ply" && line != "PLY") {
-        return DataLossError(fmt::format(
-            "{}:1: not a PLY file (the first line must be 'ply', found '{}')", name,
-            line.substr(0, 40)));
+        return DataLossError(
+            fmt::format("{}:1: not a PLY file (the first line must be 'ply', found '{}')", name,
+                        line.substr(0, 40)));
       }
       continue;
     }
@@ -224,7 +236,8 @@ StatusOr<PlyHeader> ParsePlyHeader(const fs::path& path, const std::vector<uint8
       if (words.size() >= 3 && words[1] == "TextureFile") {
         const size_t at = line.find("TextureFile") + std::string_view("TextureFile").size();
         std::string_view file = line.substr(at);
-        while (!file.empty() && (file.front() == ' ' || file.front() == '\t')) file.remove_prefix(1);
+        while (!file.empty() && (file.front() == ' ' || file.front() == '\t'))
+          file.remove_prefix(1);
         header.texture_file = std::string(file);
       }
     } else if (keyword == "format") {
@@ -257,23 +270,28 @@ StatusOr<PlyHeader> ParsePlyHeader(const fs::path& path, const std::vector<uint8
       PlyElement& element = header.elements.back();
       PlyProperty property;
       if (words.size() >= 2 && words[1] == "list") {
-        if (words.size() != 5) return error("expected 'property list <count type> <item type> <name>'");
+        if (words.size() != 5)
+          return error("expected 'property list <count type> <item type> <name>'");
         const std::optional<PlyType> count_type = ParsePlyType(words[2]);
         const std::optional<PlyType> item_type = ParsePlyType(words[3]);
         if (!count_type || !item_type || IsFloatType(*count_type)) {
-          return error(fmt::format("bad list types '{} {}' (count: an integer type; items: "
-                                   "char, uchar, short, ushort, int, uint, float, double)",
-                                   words[2], words[3]));
+          return error(
+              fmt::format("bad list types '{} {}' (count: an integer type; items: "
+                          "char, uchar, short, ushort, int, uint, float, double)",
+                          words[2], words[3]));
         }
-        property = PlyProperty{.name = std::string(words[4]), .type = *item_type,
-                               .is_list = true, .count_type = *count_type};
+        property = PlyProperty{.name = std::string(words[4]),
+                               .type = *item_type,
+                               .is_list = true,
+                               .count_type = *count_type};
       } else {
         if (words.size() != 3) return error("expected 'property <type> <name>'");
         const std::optional<PlyType> type = ParsePlyType(words[1]);
         if (!type) {
-          return error(fmt::format("unknown property type '{}' (char, uchar, short, ushort, int, "
-                                   "uint, float, double or their int8..float64 names)",
-                                   words[1]));
+          return error(
+              fmt::format("unknown property type '{}' (char, uchar, short, ushort, int, "
+                          "uint, float, double or their int8..float64 names)",
+                          words[1]));
         }
         property = PlyProperty{.name = std::string(words[2]), .type = *type};
       }
@@ -289,7 +307,8 @@ StatusOr<PlyHeader> ParsePlyHeader(const fs::path& path, const std::vector<uint8
       return error(fmt::format("unknown header keyword '{}'", keyword));
     }
   }
-  if (!have_format) return DataLossError(fmt::format("{}: the PLY header has no 'format' line", name));
+  if (!have_format)
+    return DataLossError(fmt::format("{}: the PLY header has no 'format' line", name));
   header.body_offset = pos;
   header.body_line = line_number + 1;
   for (const PlyElement& element : header.elements) {
@@ -297,9 +316,11 @@ StatusOr<PlyHeader> ParsePlyHeader(const fs::path& path, const std::vector<uint8
       for (Slot needed : {Slot::kX, Slot::kY, Slot::kZ}) {
         if (std::none_of(element.properties.begin(), element.properties.end(),
                          [&](const PlyProperty& p) { return p.slot == needed; })) {
-          return DataLossError(fmt::format(
-              "{}:{}: element vertex lacks property {}", name, element.line,
-              needed == Slot::kX ? "x" : needed == Slot::kY ? "y" : "z"));
+          return DataLossError(fmt::format("{}:{}: element vertex lacks property {}", name,
+                                           element.line,
+                                           needed == Slot::kX   ? "x"
+                                           : needed == Slot::kY ? "y"
+                                                                : "z"));
         }
       }
     }
@@ -307,8 +328,8 @@ StatusOr<PlyHeader> ParsePlyHeader(const fs::path& path, const std::vector<uint8
         std::none_of(element.properties.begin(), element.properties.end(),
                      [](const PlyProperty& p) { return p.slot == Slot::kIndices; })) {
       return DataLossError(fmt::format(
-          "{}:{}: element face lacks 'property list <count type> <int type> vertex_indices'",
-          name, element.line));
+          "{}:{}: element face lacks 'property list <count type> <int type> vertex_indices'", name,
+          element.line));
     }
   }
   return header;
@@ -362,16 +383,14 @@ class PlyBuilder {
   }
 
   // A face's corner indices; polygons become triangle fans (0,i,i+1).
-  Status AddFace(const std::vector<int64_t>& corners, size_t face_index,
-                 const std::string& where) {
+  Status AddFace(const std::vector<int64_t>& corners, size_t face_index, const std::string& where) {
     if (corners.size() < 3) {
       return DataLossError(fmt::format("{}: face {} has {} vertex indices; a face needs at least 3",
                                        where, face_index, corners.size()));
     }
     for (int64_t c : corners) {
       if (c < 0 || c > std::numeric_limits<int>::max()) {
-        return DataLossError(
-            fmt::format("{}: face {} refers to vertex {}", where, face_index, c));
+        return DataLossError(fmt::format("{}: face {} refers to vertex {}", where, face_index, c));
       }
     }
     for (size_t i = 1; i + 1 < corners.size(); ++i) {
@@ -466,8 +485,8 @@ Status ReadPlyAsciiBody(const fs::path& path, const std::vector<uint8_t>& bytes,
           continue;
         }
         if (!(value >= 0.0 && value <= 1e6) || value != std::floor(value)) {
-          return DataLossError(fmt::format("{}: {} {}: bad list length '{}'", where(),
-                                           element.name, i, words[w - 1]));
+          return DataLossError(fmt::format("{}: {} {}: bad list length '{}'", where(), element.name,
+                                           i, words[w - 1]));
         }
         const size_t length = static_cast<size_t>(value);
         for (size_t k = 0; k < length; ++k) {
@@ -487,8 +506,8 @@ Status ReadPlyAsciiBody(const fs::path& path, const std::vector<uint8_t>& bytes,
   }
   if (next_line()) {
     return DataLossError(fmt::format(
-        "{}:{}: data after the last element the header declares; is an element count wrong?",
-        name, line_number));
+        "{}:{}: data after the last element the header declares; is an element count wrong?", name,
+        line_number));
   }
   return OkStatus();
 }
@@ -526,8 +545,8 @@ double LoadPly(const uint8_t* p, PlyType type, bool swap) {
 Status ReadPlyBinaryBody(const fs::path& path, const std::vector<uint8_t>& bytes,
                          const PlyHeader& header, PlyBuilder& builder) {
   const std::string name = path.string();
-  const bool swap = (header.format == PlyFormat::kBinaryBigEndian) !=
-                    (std::endian::native == std::endian::big);
+  const bool swap =
+      (header.format == PlyFormat::kBinaryBigEndian) != (std::endian::native == std::endian::big);
   const uint8_t* const data = bytes.data();
   const size_t size = bytes.size();
   size_t pos = header.body_offset;
@@ -550,8 +569,8 @@ Status ReadPlyBinaryBody(const fs::path& path, const std::vector<uint8_t>& bytes
         const PlyType head_type = property.is_list ? property.count_type : property.type;
         const size_t head_size = PlyTypeSize(head_type);
         if (pos + head_size > size) {
-          return DataLossError(fmt::format("{}: truncated: the file ends inside {} {} of {}",
-                                           name, element.name, i, element.count));
+          return DataLossError(fmt::format("{}: truncated: the file ends inside {} {} of {}", name,
+                                           element.name, i, element.count));
         }
         const double value = LoadPly(data + pos, head_type, swap);
         pos += head_size;
@@ -566,13 +585,13 @@ Status ReadPlyBinaryBody(const fs::path& path, const std::vector<uint8_t>& bytes
         const size_t length = static_cast<size_t>(value);
         const size_t item_size = PlyTypeSize(property.type);
         if (length > (size - pos) / item_size) {
-          return DataLossError(fmt::format("{}: truncated: the file ends inside {} {} of {}",
-                                           name, element.name, i, element.count));
+          return DataLossError(fmt::format("{}: truncated: the file ends inside {} {} of {}", name,
+                                           element.name, i, element.count));
         }
         if (property.slot == Slot::kIndices) {
           for (size_t k = 0; k < length; ++k) {
-            corners.push_back(static_cast<int64_t>(LoadPly(data + pos + k * item_size,
-                                                           property.type, swap)));
+            corners.push_back(
+                static_cast<int64_t>(LoadPly(data + pos + k * item_size, property.type, swap)));
           }
         }
         pos += length * item_size;
@@ -653,8 +672,8 @@ class RecordingIOSystem : public Assimp::DefaultIOSystem {
 
 Eigen::Matrix4d ToEigen(const aiMatrix4x4& m) {
   Eigen::Matrix4d out;
-  out << m.a1, m.a2, m.a3, m.a4, m.b1, m.b2, m.b3, m.b4, m.c1, m.c2, m.c3, m.c4, m.d1, m.d2,
-      m.d3, m.d4;
+  out << m.a1, m.a2, m.a3, m.a4, m.b1, m.b2, m.b3, m.b4, m.c1, m.c2, m.c3, m.c4, m.d1, m.d2, m.d3,
+      m.d4;
   return out;
 }
 
@@ -691,13 +710,12 @@ StatusOr<int> LoadAssimpTexture(const fs::path& path, const aiScene& scene,
   if (const aiTexture* embedded = scene.GetEmbeddedTexture(reference.c_str())) {
     const std::string key = "embedded:" + reference;
     if (auto it = cache.find(key); it != cache.end()) return it->second;
-    const std::string name =
-        fmt::format("{}: embedded texture '{}' of material '{}'", path.string(), reference,
-                    material_name);
+    const std::string name = fmt::format("{}: embedded texture '{}' of material '{}'",
+                                         path.string(), reference, material_name);
     Image image;
     if (embedded->mHeight == 0) {  // compressed file bytes (PNG, JPEG), mWidth of them
-      StatusOr<Image> decoded = DecodeImage(reinterpret_cast<const uint8_t*>(embedded->pcData),
-                                            embedded->mWidth, name);
+      StatusOr<Image> decoded =
+          DecodeImage(reinterpret_cast<const uint8_t*>(embedded->pcData), embedded->mWidth, name);
       if (!decoded.ok()) {
         if (!loading.ignore_missing) return decoded.status();
         LogWarning("{}; reading the mesh without it", decoded.status().message());
@@ -755,7 +773,8 @@ StatusOr<LoadedGeometry> ReadWithAssimp(const fs::path& path, const TextureLoadi
     return DataLossError(fmt::format("{}: Assimp failed: {}", name, error.what()));
   }
   if (scene == nullptr) {
-    return DataLossError(fmt::format("{}: cannot read the mesh: {}", name, importer.GetErrorString()));
+    return DataLossError(
+        fmt::format("{}: cannot read the mesh: {}", name, importer.GetErrorString()));
   }
   if ((scene->mFlags & AI_SCENE_FLAGS_INCOMPLETE) != 0 && scene->mNumMeshes == 0) {
     return InvalidArgumentError(fmt::format("{}: is empty (no meshes in the scene)", name));
@@ -788,9 +807,8 @@ StatusOr<LoadedGeometry> ReadWithAssimp(const fs::path& path, const TextureLoadi
       material.base_color = Eigen::Vector3f(color.r, color.g, color.b).cwiseMax(0.f).cwiseMin(1.f);
     }
     if (loading.load) {
-      ASSIGN_OR_RETURN(material.texture,
-                       LoadAssimpTexture(path, *scene, ai_material, material.name, search_dirs,
-                                         loading, cache, mesh));
+      ASSIGN_OR_RETURN(material.texture, LoadAssimpTexture(path, *scene, ai_material, material.name,
+                                                           search_dirs, loading, cache, mesh));
     }
     mesh.materials.push_back(std::move(material));
   }
@@ -807,7 +825,8 @@ StatusOr<LoadedGeometry> ReadWithAssimp(const fs::path& path, const TextureLoadi
           const int offset = static_cast<int>(mesh.positions.size());
           for (unsigned v = 0; v < ai_mesh.mNumVertices; ++v) {
             const aiVector3D& p = ai_mesh.mVertices[v];
-            mesh.positions.push_back((world_from_node * Eigen::Vector4d(p.x, p.y, p.z, 1.0)).head<3>());
+            mesh.positions.push_back(
+                (world_from_node * Eigen::Vector4d(p.x, p.y, p.z, 1.0)).head<3>());
             if (any_normals) {
               Eigen::Vector3f normal(0, 0, 1);
               if (ai_mesh.HasNormals()) {
@@ -824,13 +843,13 @@ StatusOr<LoadedGeometry> ReadWithAssimp(const fs::path& path, const TextureLoadi
                                      : Eigen::Vector2f(0, 0));
             }
             if (any_colors) {
-              mesh.colors.push_back(
-                  ai_mesh.HasVertexColors(0)
-                      ? Eigen::Vector3f(ai_mesh.mColors[0][v].r, ai_mesh.mColors[0][v].g,
-                                        ai_mesh.mColors[0][v].b)
-                            .cwiseMax(0.f)
-                            .cwiseMin(1.f)
-                      : Eigen::Vector3f(1, 1, 1));
+              mesh.colors.push_back(ai_mesh.HasVertexColors(0)
+                                        ? Eigen::Vector3f(ai_mesh.mColors[0][v].r,
+                                                          ai_mesh.mColors[0][v].g,
+                                                          ai_mesh.mColors[0][v].b)
+                                              .cwiseMax(0.f)
+                                              .cwiseMin(1.f)
+                                        : Eigen::Vector3f(1, 1, 1));
             }
           }
           for (unsigned f = 0; f < ai_mesh.mNumFaces; ++f) {
@@ -1027,8 +1046,8 @@ Status WritePlyImpl(const fs::path& path, const PlyWriteOptions& options,
   if (!colors.empty()) out += "property uchar red\nproperty uchar green\nproperty uchar blue\n";
   if (!uvs.empty()) out += "property float texture_u\nproperty float texture_v\n";
   if (triangles != nullptr) {
-    out += fmt::format("element face {}\nproperty list uchar int vertex_indices\n",
-                       triangles->size());
+    out +=
+        fmt::format("element face {}\nproperty list uchar int vertex_indices\n", triangles->size());
   }
   out += "end_header\n";
   out.reserve(out.size() + positions.size() * 48 + (triangles ? triangles->size() * 13 : 0));
@@ -1064,14 +1083,14 @@ Status WritePlyImpl(const fs::path& path, const PlyWriteOptions& options,
 Status MeshReadOptions::Check() const {
   std::error_code error;
   if (!texture_path.empty() && fs::is_directory(texture_path, error)) {
-    return InvalidArgumentError(fmt::format(
-        "MeshReadOptions::texture_path = {} is a folder; expected an image file",
-        texture_path.string()));
+    return InvalidArgumentError(
+        fmt::format("MeshReadOptions::texture_path = {} is a folder; expected an image file",
+                    texture_path.string()));
   }
   if (skip_textures && !texture_path.empty()) {
-    return InvalidArgumentError(fmt::format(
-        "MeshReadOptions::skip_textures = true with texture_path = {}: choose one",
-        texture_path.string()));
+    return InvalidArgumentError(
+        fmt::format("MeshReadOptions::skip_textures = true with texture_path = {}: choose one",
+                    texture_path.string()));
   }
   return OkStatus();
 }
@@ -1089,9 +1108,10 @@ Status PlyWriteOptions::Check() const {
 
 StatusOr<TriangleMesh> ReadMesh(const fs::path& path, const MeshReadOptions& options) {
   RETURN_IF_ERROR(options.Check());
-  ASSIGN_OR_RETURN(LoadedGeometry geometry,
-                   Load(path, TextureLoading{.load = options.texture_path.empty() && !options.skip_textures,
-                                             .ignore_missing = options.ignore_missing_textures}));
+  ASSIGN_OR_RETURN(
+      LoadedGeometry geometry,
+      Load(path, TextureLoading{.load = options.texture_path.empty() && !options.skip_textures,
+                                .ignore_missing = options.ignore_missing_textures}));
   RETURN_IF_ERROR(RequireTriangles(path, geometry.mesh));
   RETURN_IF_ERROR(CheckMeshContent(path, geometry.mesh));
   RETURN_IF_ERROR(ApplyOptions(path, options, geometry.mesh));
@@ -1106,9 +1126,10 @@ StatusOr<PointCloud> ReadPointCloud(const fs::path& path) {
 StatusOr<std::variant<TriangleMesh, PointCloud>> ReadMeshOrPointCloud(
     const fs::path& path, const MeshReadOptions& options) {
   RETURN_IF_ERROR(options.Check());
-  ASSIGN_OR_RETURN(LoadedGeometry geometry,
-                   Load(path, TextureLoading{.load = options.texture_path.empty() && !options.skip_textures,
-                                             .ignore_missing = options.ignore_missing_textures}));
+  ASSIGN_OR_RETURN(
+      LoadedGeometry geometry,
+      Load(path, TextureLoading{.load = options.texture_path.empty() && !options.skip_textures,
+                                .ignore_missing = options.ignore_missing_textures}));
   if (geometry.mesh.triangles.empty()) {
     ASSIGN_OR_RETURN(PointCloud cloud, FinishPointCloud(path, std::move(geometry.mesh)));
     return std::variant<TriangleMesh, PointCloud>(std::move(cloud));

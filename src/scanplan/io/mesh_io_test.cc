@@ -1,16 +1,16 @@
 #include "scanplan/io/mesh_io.h"
 
+#include <fmt/format.h>
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+#include <unistd.h>
+
 #include <cmath>
 #include <cstring>
 #include <fstream>
 #include <limits>
 #include <string>
 #include <vector>
-
-#include <fmt/format.h>
-#include <gmock/gmock.h>
-#include <gtest/gtest.h>
-#include <unistd.h>
 
 #include "scanplan/io/image_io.h"
 #include "scanplan/util/log.h"
@@ -148,8 +148,7 @@ TEST_F(MeshIoTest, BinaryPlyPointCloudBothEndians) {
 
 TriangleMesh Tetrahedron() {
   TriangleMesh mesh;
-  mesh.positions = {{576661.123456789, 5188114.987654321, 160.25}, {1, 0, 0}, {0, 1, 0},
-                    {0, 0, 1}};
+  mesh.positions = {{576661.123456789, 5188114.987654321, 160.25}, {1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
   mesh.triangles = {{0, 2, 1}, {0, 1, 3}, {0, 3, 2}, {1, 2, 3}};
   mesh.normals = {{0, 0, -1}, {1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
   mesh.colors = {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}, {0.2f, 0.4f, 0.6f}};
@@ -278,9 +277,9 @@ TEST_F(MeshIoTest, ObjWithMtlTextureAndTwoMaterials) {
 
 TEST_F(MeshIoTest, MissingTextureIsNotFoundUnlessIgnored) {
   Write("m.mtl", "newmtl a\nmap_Kd gone.png\n");
-  const fs::path path =
-      Write("m.obj", "mtllib m.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nvt 1 0\nvt 0 1\n"
-                     "usemtl a\nf 1/1 2/2 3/3\n");
+  const fs::path path = Write("m.obj",
+                              "mtllib m.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nvt 1 0\nvt 0 1\n"
+                              "usemtl a\nf 1/1 2/2 3/3\n");
   StatusOr<TriangleMesh> strict = ReadMesh(path);
   EXPECT_EQ(strict.status().code(), StatusCode::kNotFound);
   EXPECT_THAT(strict.status().message(), HasSubstr("m.obj: texture of material 'a'"));
@@ -295,9 +294,9 @@ TEST_F(MeshIoTest, MissingTextureIsNotFoundUnlessIgnored) {
 
 TEST_F(MeshIoTest, SkipTexturesReadsGeometryWithoutTheImages) {
   Write("m.mtl", "newmtl a\nKd 0.5 0.25 1\nmap_Kd gone.png\n");
-  const fs::path path =
-      Write("m.obj", "mtllib m.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nvt 1 0\nvt 0 1\n"
-                     "usemtl a\nf 1/1 2/2 3/3\n");
+  const fs::path path = Write("m.obj",
+                              "mtllib m.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nvt 1 0\nvt 0 1\n"
+                              "usemtl a\nf 1/1 2/2 3/3\n");
   // The missing image is not even looked for.
   StatusOr<TriangleMesh> mesh = ReadMesh(path, {.skip_textures = true});
   ASSERT_TRUE(mesh.ok()) << mesh.status().ToString();
@@ -315,9 +314,9 @@ TEST_F(MeshIoTest, SkipTexturesReadsGeometryWithoutTheImages) {
 // red, green and blue quadrants.
 std::string TriangleGltfJson(float scale_x, const std::string& buffer_uri, size_t png_size,
                              const std::string& image) {
-  const std::string buffer =
-      buffer_uri.empty() ? fmt::format(R"({{"byteLength": {}}})", 68 + png_size)
-                         : fmt::format(R"({{"uri": "{}", "byteLength": 68}})", buffer_uri);
+  const std::string buffer = buffer_uri.empty()
+                                 ? fmt::format(R"({{"byteLength": {}}})", 68 + png_size)
+                                 : fmt::format(R"({{"uri": "{}", "byteLength": 68}})", buffer_uri);
   return fmt::format(R"({{
   "asset": {{"version": "2.0"}},
   "scene": 0, "scenes": [{{"nodes": [0]}}],
@@ -452,12 +451,13 @@ TEST_F(MeshIoTest, TexturePathOverridesAndNeedsUvs) {
 
 TEST_F(MeshIoTest, PlyTextureFileComment) {
   ASSERT_TRUE(WriteImage(Quadrants(), dir_ / "q.png").ok());
-  const fs::path path = Write(
-      "tex.ply", "ply\nformat ascii 1.0\ncomment TextureFile q.png\nelement vertex 3\n"
-                 "property float x\nproperty float y\nproperty float z\nproperty float texture_u\n"
-                 "property float texture_v\nelement face 1\n"
-                 "property list uchar int vertex_indices\nend_header\n"
-                 "0 0 0 0.25 0.75\n1 0 0 0.75 0.75\n0 1 0 0.25 0.25\n3 0 1 2\n");
+  const fs::path path =
+      Write("tex.ply",
+            "ply\nformat ascii 1.0\ncomment TextureFile q.png\nelement vertex 3\n"
+            "property float x\nproperty float y\nproperty float z\nproperty float texture_u\n"
+            "property float texture_v\nelement face 1\n"
+            "property list uchar int vertex_indices\nend_header\n"
+            "0 0 0 0.25 0.75\n1 0 0 0.75 0.75\n0 1 0 0.25 0.25\n3 0 1 2\n");
   StatusOr<TriangleMesh> mesh = ReadMesh(path);
   ASSERT_TRUE(mesh.ok()) << mesh.status().ToString();
   ASSERT_EQ(mesh->textures.size(), 1u);
@@ -467,9 +467,9 @@ TEST_F(MeshIoTest, PlyTextureFileComment) {
 // ---- bad input: every message names the file.
 
 TEST_F(MeshIoTest, MissingFileIsNotFound) {
-  for (const Status& status : {ReadMesh(dir_ / "gone.ply").status(),
-                               ReadPointCloud(dir_ / "gone.obj").status(),
-                               ReadMeshOrPointCloud(dir_ / "gone.glb").status()}) {
+  for (const Status& status :
+       {ReadMesh(dir_ / "gone.ply").status(), ReadPointCloud(dir_ / "gone.obj").status(),
+        ReadMeshOrPointCloud(dir_ / "gone.glb").status()}) {
     EXPECT_EQ(status.code(), StatusCode::kNotFound);
     EXPECT_THAT(status.message(), HasSubstr("gone."));
     EXPECT_THAT(status.message(), HasSubstr("no such file"));
@@ -618,20 +618,23 @@ TEST_F(MeshIoTest, MalformedGltfIsDataLoss) {
 }
 
 TEST_F(MeshIoTest, PointCloudOrEmptyIsNotAMesh) {
-  const fs::path points = Write(
-      "points.ply", "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
-                    "property float z\nend_header\n0 0 0\n1 0 0\n0 1 0\n");
+  const fs::path points =
+      Write("points.ply",
+            "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
+            "property float z\nend_header\n0 0 0\n1 0 0\n0 1 0\n");
   StatusOr<TriangleMesh> mesh = ReadMesh(points);
   EXPECT_EQ(mesh.status().code(), StatusCode::kInvalidArgument);
-  EXPECT_THAT(mesh.status().message(), HasSubstr("points.ply: is a point cloud (3 points, no faces)"));
+  EXPECT_THAT(mesh.status().message(),
+              HasSubstr("points.ply: is a point cloud (3 points, no faces)"));
   StatusOr<PointCloud> cloud = ReadPointCloud(points);
   ASSERT_TRUE(cloud.ok()) << cloud.status().ToString();
   EXPECT_EQ(cloud->size(), 3u);
 
-  const fs::path empty = Write(
-      "empty.ply", "ply\nformat ascii 1.0\nelement vertex 0\nproperty float x\nproperty float y\n"
-                   "property float z\nelement face 0\nproperty list uchar int vertex_indices\n"
-                   "end_header\n");
+  const fs::path empty =
+      Write("empty.ply",
+            "ply\nformat ascii 1.0\nelement vertex 0\nproperty float x\nproperty float y\n"
+            "property float z\nelement face 0\nproperty list uchar int vertex_indices\n"
+            "end_header\n");
   StatusOr<TriangleMesh> empty_mesh = ReadMesh(empty);
   EXPECT_EQ(empty_mesh.status().code(), StatusCode::kInvalidArgument);
   EXPECT_THAT(empty_mesh.status().message(), HasSubstr("empty.ply: is empty"));

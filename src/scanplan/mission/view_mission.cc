@@ -40,6 +40,11 @@ Status ViewMissionOptions::Check() const {
   RETURN_IF_ERROR(graph.Check());
   RETURN_IF_ERROR(tour.Check());
   RETURN_IF_ERROR(flight_time.Check());
+  if (max_tour_rounds_per_view < 1) {
+    return InvalidArgumentError(
+        fmt::format("ViewMissionOptions::max_tour_rounds_per_view = {} must be >= 1",
+                    max_tour_rounds_per_view));
+  }
   if (!(max_flight_time_s > 0.0) || !std::isfinite(max_flight_time_s)) {
     return InvalidArgumentError(
         fmt::format("ViewMissionOptions::max_flight_time_s = {} must be > 0 and finite (seconds)",
@@ -54,6 +59,22 @@ StatusOr<ViewMissionResult> PlanViewMission(const RayCaster& caster, const ViewP
                                             KnownFreePredicate known_free,
                                             const ProgressCallback& progress) {
   RETURN_IF_ERROR(options.Check());
+  Timer timer;
+  ASSIGN_OR_RETURN(const FlightZone zone, FlightZone::Build(caster, options.region, home_in_enu,
+                                                            options.zone, std::move(known_free)));
+  const double zone_s = timer.ElapsedSeconds();
+  ASSIGN_OR_RETURN(ViewMissionResult result,
+                   PlanViewMission(zone, plan, home_in_enu, options, progress));
+  result.seconds.front().second += zone_s;
+  return result;
+}
+
+StatusOr<ViewMissionResult> PlanViewMission(const FlightZone& zone, const ViewPlan& plan,
+                                            const Eigen::Vector3d& home_in_enu,
+                                            const ViewMissionOptions& options,
+                                            const ProgressCallback& progress) {
+  RETURN_IF_ERROR(options.Check());
+  const RayCaster& caster = zone.caster();
   ASSIGN_OR_RETURN(const FlightTimeModel model, FlightTimeModel::Create(options.flight_time));
   ViewMissionResult result;
   result.num_views = static_cast<int>(plan.views.size());
@@ -63,10 +84,8 @@ StatusOr<ViewMissionResult> PlanViewMission(const RayCaster& caster, const ViewP
     timer.Restart();
   };
 
-  // ---- 1. Flight zone and the views it reaches. Node 0 is home, node k
-  // the view node_view[k].
-  ASSIGN_OR_RETURN(FlightZone zone, FlightZone::Build(caster, options.region, home_in_enu,
-                                                      options.zone, std::move(known_free)));
+  // ---- 1. The views the zone reaches. Node 0 is home, node k the view
+  // node_view[k].
   result.reachable_cells = zone.num_reachable_cells();
   std::vector<Eigen::Vector3d> nodes = {home_in_enu};
   std::vector<int> node_view = {-1};
@@ -83,7 +102,7 @@ StatusOr<ViewMissionResult> PlanViewMission(const RayCaster& caster, const ViewP
         "no view can be reached: all {} views are outside the flight zone (inside or closer "
         "than {} m to the model, outside the ROI or heights, or cut off from home); hint: check "
         "--home, --roi and --clearance",
-        plan.views.size(), options.zone.clearance_m));
+        plan.views.size(), zone.options().clearance_m));
   }
   mark("zone");
 
@@ -120,6 +139,11 @@ StatusOr<ViewMissionResult> PlanViewMission(const RayCaster& caster, const ViewP
   tour_options.method = options.method == FlightPlanMethod::kThesis ? TourMethod::kMstTwoApprox
                                                                     : TourMethod::kLocalSearch;
   tour_options.closed = true;
+  if (tour_options.max_rounds > 0) {
+    tour_options.max_rounds =
+        std::min(tour_options.max_rounds,
+                 options.max_tour_rounds_per_view * static_cast<int64_t>(component.size()));
+  }
   ASSIGN_OR_RETURN(const TourResult tour, SolveTour(graph.component_distances(), tour_options));
   result.tour_length_m = tour.length;
   mark("tour");
@@ -226,13 +250,13 @@ StatusOr<ViewMissionResult> PlanViewMission(const RayCaster& caster, const ViewP
     const double d =
         distances[i].found ? distances[i].distance : std::numeric_limits<double>::infinity();
     result.min_clearance_m = std::min(result.min_clearance_m, d);
-    if (d < options.zone.clearance_m * (1.0 - 1e-9)) {
+    if (d < zone.options().clearance_m * (1.0 - 1e-9)) {
       return InternalError(fmt::format(
           "mission segment {} ({:.3f}, {:.3f}, {:.3f}) -> ({:.3f}, {:.3f}, {:.3f}) passes {:.3f} m "
           "from the model, closer than the clearance {} m: a bug in flight planning; no mission "
           "is written",
           i, from[i].x(), from[i].y(), from[i].z(), to[i].x(), to[i].y(), to[i].z(), d,
-          options.zone.clearance_m));
+          zone.options().clearance_m));
     }
   }
   RETURN_IF_ERROR(mission.Validate().WithContext("planned mission"));

@@ -59,6 +59,10 @@ struct ViewMissionOptions {
   FlightTimeModelOptions flight_time;
   // The longest one flight may last, seconds (battery), > 0.
   double max_flight_time_s = 1200.0;
+  // The tour search's kicks: at most this many per view (and at most
+  // tour.max_rounds): 50,000 rounds on 500 views took 0.8 s and gain
+  // little over 20 per view (docs/experiments.md). >= 1.
+  int64_t max_tour_rounds_per_view = 20;
 
   // OK, or INVALID_ARGUMENT naming "ViewMissionOptions::field = value" (or
   // the nested options' own Check()).
@@ -95,6 +99,16 @@ StatusOr<ViewMissionResult> PlanViewMission(const RayCaster& caster, const ViewP
                                             const Eigen::Vector3d& home_in_enu,
                                             const ViewMissionOptions& options,
                                             KnownFreePredicate known_free = nullptr,
+                                            const ProgressCallback& progress = {});
+
+// The same in a flight zone built already (FlightZone::Build with
+// options.region, options.zone and home_in_enu; the view planner's, so it
+// is built once): its mesh is the one every segment is checked against.
+// options.zone and options.region are not read again. The "zone" stage
+// then takes no time.
+StatusOr<ViewMissionResult> PlanViewMission(const FlightZone& zone, const ViewPlan& plan,
+                                            const Eigen::Vector3d& home_in_enu,
+                                            const ViewMissionOptions& options,
                                             const ProgressCallback& progress = {});
 
 }  // namespace scanplan

@@ -62,6 +62,12 @@ ordered_json ViewsFingerprint(const ScanOptions& options) {
   if (options.practical_angle_deg != CameraConeOptions{}.practical_angle_deg) {
     views["practical_angle_deg"] = options.practical_angle_deg;
   }
+  if (options.min_view_gain != ViewSelectionOptions{}.min_gain_footprint_fraction) {
+    views["min_view_gain"] = options.min_view_gain;
+  }
+  if (options.hypothesis_weight != PlanViewsOptions{}.hypothesis_weight) {
+    views["hypothesis_weight"] = options.hypothesis_weight;
+  }
   // Always written when on: folders started before it existed planned
   // without it, and are refused rather than mixed.
   if (options.EffectiveWideAngleDeg() > options.practical_angle_deg) {
@@ -339,6 +345,15 @@ Status ScanOptions::Check() const {
     return InvalidArgumentError(
         fmt::format("ScanOptions::clearance_m = {} must be > 0 (metres)", clearance_m));
   }
+  if (!(min_view_gain >= 0.0 && min_view_gain <= 1000.0)) {
+    return InvalidArgumentError(fmt::format(
+        "ScanOptions::min_view_gain = {} must be in [0, 1000] (a fraction of a photo's footprint)",
+        min_view_gain));
+  }
+  if (!(hypothesis_weight >= 0.0 && hypothesis_weight <= 10.0)) {
+    return InvalidArgumentError(fmt::format(
+        "ScanOptions::hypothesis_weight = {} must be in [0, 10] (0 = off)", hypothesis_weight));
+  }
   if (!(practical_angle_deg > 0.0 && practical_angle_deg < 90.0)) {
     return InvalidArgumentError(fmt::format(
         "ScanOptions::practical_angle_deg = {} must be in (0, 90) (degrees)", practical_angle_deg));
@@ -563,6 +578,15 @@ class ScanRun {
     KnownFreePredicate known_free;
   };
   StatusOr<std::unique_ptr<PlanningSpace>> BuildPlanningSpace(int it) const;
+  // The planning space of iteration `it` and its flight zone (the views'
+  // and the flight's), built once per iteration and kept for both steps.
+  struct Planning {
+    int iteration = -1;
+    std::unique_ptr<PlanningSpace> space;
+    std::optional<FlightZone> zone;
+  };
+  StatusOr<const Planning*> PlanningFor(int it);
+  Planning planning_;
   // The flight planner's options over `space` (also the views' flight zone).
   ViewMissionOptions MissionOptions(const PlanningSpace& space) const;
   // views.json's "predicted": the coverage of `preview` in the ROI by the
@@ -670,9 +694,17 @@ Status ScanRun::Survey() {
 StatusOr<std::unique_ptr<ScanRun::PlanningSpace>> ScanRun::BuildPlanningSpace(int it) const {
   const fs::path previous = Dir(it - 1) / "recon";
   auto space = std::make_unique<PlanningSpace>();
+  Timer timer;
+  std::string stages;
+  auto mark = [&](const char* stage) {
+    stages += fmt::format(" {} {:.2f} s", stage, timer.ElapsedSeconds());
+    timer.Restart();
+  };
   ASSIGN_OR_RETURN(space->preview,
                    ReadMesh(previous / "preview_mesh.ply", MeshReadOptions{.skip_textures = true}));
+  mark("preview");
   ASSIGN_OR_RETURN(space->model, ReadColmapModel(previous / "sparse"));
+  mark("model");
   // The take-off column is clear (CheckSceneSetup; every flight climbs it):
   // a point that would close it is an outlier (the castle's iteration 1: one
   // of two photos, 1.6 px, 7 m over home, left no flight anywhere).
@@ -682,13 +714,21 @@ StatusOr<std::unique_ptr<ScanRun::PlanningSpace>> ScanRun::BuildPlanningSpace(in
       .column_radius_m = options_.clearance_m + options_.point_margin_m * std::sqrt(3.0),
       .edge_extension_m = options_.edge_extension_m,
       .rise_m = options_.point_rise_m};
-  ASSIGN_OR_RETURN(space->caster, RayCaster::Build(ScanPlanningObstacles(
-                                      space->preview, space->model, obstacle_options)));
-  space->region =
-      FlightRegion{.roi = FlightRoi(options_.roi, hover_, FlightMargin(options_)),
-                   // Planning knows only the preview, not the ground truth.
-                   .z_min_m = std::min(space->preview.BoundingBox().min().z(), options_.home.z()),
-                   .z_max_m = kFlightCeilingM};
+  const TriangleMesh obstacles =
+      ScanPlanningObstacles(space->preview, space->model, obstacle_options);
+  mark("obstacles");
+  ASSIGN_OR_RETURN(space->caster, RayCaster::Build(obstacles));
+  mark("bvh");
+  space->region = FlightRegion{
+      .roi = FlightRoi(options_.roi, hover_, FlightMargin(options_)),
+      // Planning knows only the preview, not the ground truth.
+      .z_min_m = std::min(space->preview.BoundingBox().min().z(), options_.home.z()),
+      // No flight needs to climb past the survey's altitude
+      // (clear, the survey flew it) by more than the margin;
+      // the cells above would only cost time.
+      .z_max_m = std::min(kFlightCeilingM,
+                          std::max(survey_height_m_, space->preview.BoundingBox().max().z()) +
+                              FlightMargin(options_))};
   // Where the drone may go: space the photos saw through (recon/
   // ray_free_space.h: a wall the preview mesh lacks still blocked every line
   // of sight), the survey's altitude and above (the survey's own
@@ -701,6 +741,9 @@ StatusOr<std::unique_ptr<ScanRun::PlanningSpace>> ScanRun::BuildPlanningSpace(in
   }
   ASSIGN_OR_RETURN(RayFreeSpace free_space,
                    RayFreeSpace::Build(space->model, bounds, options_.free_space));
+  mark("free space");
+  LogInfo("scan: iteration {} planning space ({} obstacle triangles):{}", it,
+          obstacles.triangles.size(), stages);
   space->free_space = std::make_unique<RayFreeSpace>(std::move(free_space));
   const Eigen::Vector3d home = options_.home;
   const double survey_height = survey_height_m_;
@@ -738,10 +781,22 @@ StatusOr<ordered_json> ScanRun::PredictedCoverage(const TriangleMesh& preview,
   json["coverable_area_m2"] = coverage.coverable_area_m2;
   json["seen_of_coverable"] = coverage.seen_of_coverable;
   json["views"] = views.size();
-  LogInfo(
-      "scan: iteration plan expects {:.1f} % of the preview's coverable surface covered ({:.1f} s)",
-      100.0 * coverage.covered_of_coverable, timer.ElapsedSeconds());
+  LogInfo("scan: the views expect {:.1f} % of the preview's coverable surface covered ({:.1f} s)",
+          100.0 * coverage.covered_of_coverable, timer.ElapsedSeconds());
   return json;
+}
+
+StatusOr<const ScanRun::Planning*> ScanRun::PlanningFor(int it) {
+  if (planning_.iteration != it) {
+    planning_ = Planning{};
+    ASSIGN_OR_RETURN(planning_.space, BuildPlanningSpace(it));
+    const ViewMissionOptions mission_options = MissionOptions(*planning_.space);
+    ASSIGN_OR_RETURN(planning_.zone,
+                     FlightZone::Build(*planning_.space->caster, mission_options.region, hover_,
+                                       mission_options.zone, planning_.space->known_free));
+    planning_.iteration = it;
+  }
+  return &planning_;
 }
 
 ViewMissionOptions ScanRun::MissionOptions(const PlanningSpace& space) const {
@@ -761,7 +816,8 @@ Status ScanRun::Views(int it, bool* any_views) {
   const fs::path path = Dir(it) / "views.json";
   const bool done = fs::exists(path);
   if (!done) {
-    ASSIGN_OR_RETURN(const std::unique_ptr<PlanningSpace> space, BuildPlanningSpace(it));
+    ASSIGN_OR_RETURN(const Planning* planning, PlanningFor(it));
+    const PlanningSpace* space = planning->space.get();
     std::vector<ObservingCamera> observed;
     for (const auto& [id, image] : space->model.images) {
       observed.push_back({.camera = *space->model.FindCamera(image.camera_id),
@@ -777,24 +833,21 @@ Status ScanRun::Views(int it, bool* any_views) {
         .view_region = space->region.roi,
         .home = hover_,
         .wide_angle_deg = options_.EffectiveWideAngleDeg(),
+        .hypothesis_weight = thesis_ ? 0.0 : options_.hypothesis_weight,
         .deficiency = {.require_covered = options_.uncovered_targets && !thesis_},
         .cones = {.practical_angle_deg = options_.practical_angle_deg,
                   .clearance_m = options_.clearance_m},
         .selection = {
             .method = thesis_ ? ViewSelectionMethod::kThesis : ViewSelectionMethod::kCoverage,
+            .min_gain_footprint_fraction = options_.min_view_gain,
             .seed = options_.seed + static_cast<uint64_t>(it)}};
     // The default method offers the selection only candidates the flight
     // planner will reach: the same flight zone as Plan's (same mesh,
     // region, free space and options), so a target whose best view lies in
     // unknown space gets its best reachable one instead of a view dropped
     // later. The thesis plans views on the mesh alone.
-    std::optional<FlightZone> zone;
-    if (!thesis_) {
-      const ViewMissionOptions mission_options = MissionOptions(*space);
-      ASSIGN_OR_RETURN(zone, FlightZone::Build(*space->caster, mission_options.region, hover_,
-                                               mission_options.zone, space->known_free));
-    }
-    const CandidatePredicate flyable = zone ? CandidatePredicate([&zone](const Eigen::Vector3d& p) {
+    const FlightZone* zone = thesis_ ? nullptr : &*planning->zone;
+    const CandidatePredicate flyable = zone ? CandidatePredicate([zone](const Eigen::Vector3d& p) {
       return zone->ReachableCellFor(p).has_value();
     })
                                             : CandidatePredicate();
@@ -815,19 +868,30 @@ Status ScanRun::Views(int it, bool* any_views) {
           it, views.rejected_not_flyable, zone ? zone->num_reachable_cells() : 0,
           MissionOptions(*space).zone.resolution_m);
     }
-    // What the plan expects: the coverage of the preview (in the ROI) by
-    // the photos so far and the planned views, measured as the truth is
-    // (the report puts it beside the measured figure).
-    if (!views.plan.views.empty()) {
-      ASSIGN_OR_RETURN(views.plan.report["predicted"],
-                       PredictedCoverage(space->preview, space->model, views.plan, flyable));
-    }
     RETURN_IF_ERROR(WriteViewPlan(views.plan, path));
   }
   RETURN_IF_ERROR(Step(it, "views", done));
-  ASSIGN_OR_RETURN(const ViewPlan plan, ReadViewPlan(path));
+  ASSIGN_OR_RETURN(ViewPlan plan, ReadViewPlan(path));
   *any_views = !plan.views.empty();
-  return OkStatus();
+  // What the plan expects: the coverage of the preview (in the ROI) by the
+  // photos so far and the planned views, measured as the truth is (the
+  // report puts it beside the measured figure). Its own step: it is an
+  // evaluation, not planning.
+  const bool predicted = plan.views.empty() || plan.report.contains("predicted");
+  if (!predicted) {
+    ASSIGN_OR_RETURN(const Planning* planning, PlanningFor(it));
+    const FlightZone* zone = thesis_ ? nullptr : &*planning->zone;
+    const CandidatePositionTest reach =
+        zone ? CandidatePositionTest([zone](const Eigen::Vector3d& p) {
+          return zone->ReachableCellFor(p).has_value();
+        })
+             : CandidatePositionTest();
+    ASSIGN_OR_RETURN(
+        plan.report["predicted"],
+        PredictedCoverage(planning->space->preview, planning->space->model, plan, reach));
+    RETURN_IF_ERROR(WriteViewPlan(plan, path));
+  }
+  return Step(it, "predict", predicted);
 }
 
 Status ScanRun::Plan(int it) {
@@ -835,11 +899,10 @@ Status ScanRun::Plan(int it) {
   const bool done = fs::exists(path);
   if (!done) {
     ASSIGN_OR_RETURN(const ViewPlan plan, ReadViewPlan(Dir(it) / "views.json"));
-    ASSIGN_OR_RETURN(const std::unique_ptr<PlanningSpace> space, BuildPlanningSpace(it));
+    ASSIGN_OR_RETURN(const Planning* planning, PlanningFor(it));
     const double setup_s = timer_.ElapsedSeconds();
-    ASSIGN_OR_RETURN(
-        ViewMissionResult planned,
-        PlanViewMission(*space->caster, plan, hover_, MissionOptions(*space), space->known_free));
+    ASSIGN_OR_RETURN(ViewMissionResult planned, PlanViewMission(*planning->zone, plan, hover_,
+                                                                MissionOptions(*planning->space)));
     std::string stages = fmt::format("planning space {:.2f} s", setup_s);
     for (const auto& [stage, seconds] : planned.seconds) {
       stages += fmt::format(", {} {:.2f} s", stage, seconds);

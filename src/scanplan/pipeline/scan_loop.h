@@ -128,6 +128,14 @@ struct ScanOptions {
   // default method only). Degrees, in (0, 90); at or below the practical
   // angle: off.
   double wide_angle_deg = PlanViewsOptions{}.wide_angle_deg;
+  // The least a view must add to be flown: a fraction of one photo's
+  // footprint per service time (ViewSelectionOptions::
+  // min_gain_footprint_fraction; the default method only), in [0, 1000].
+  double min_view_gain = ViewSelectionOptions{}.min_gain_footprint_fraction;
+  // The weight of each target sample's upright and level orientation
+  // hypotheses (PlanViewsOptions::hypothesis_weight; the default method
+  // only), in [0, 10]; 0 = off.
+  double hypothesis_weight = PlanViewsOptions{}.hypothesis_weight;
   // Longest flight one battery allows, s.
   double max_flight_time_s = 1200.0;
   // Stop once this fraction of the coverable surface is covered, (0, 1].

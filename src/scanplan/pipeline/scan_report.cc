@@ -430,7 +430,8 @@ Status WriteScanReport(const ScanOptions& options, const ScanResult& result, con
       "![flights from above](figures/flights_top.png)\n"
       "![flights, oblique](figures/flights_oblique.png)\n\n";
   // Seconds per step per iteration, as the thesis's chapter 4 tables.
-  const std::vector<std::string> steps = {"survey", "views", "plan", "fly", "eval", "recon"};
+  const std::vector<std::string> steps = {"survey", "views", "predict", "plan",
+                                          "fly",    "eval",  "recon"};
   std::map<std::pair<int, std::string>, double> seconds;
   for (const ScanStepTime& t : result.times) seconds[{t.iteration, t.step}] += t.seconds;
   md += "## Time per step (seconds)\n\n| iteration |";
@@ -457,7 +458,8 @@ Status WriteScanReport(const ScanOptions& options, const ScanResult& result, con
     row(std::to_string(it.iteration), it.iteration);
   if (result.baseline_qgc) row("QGroundControl-like", -1);
   md +=
-      "\nFly = rendering the photos and checking every segment against the ground truth; "
+      "\nPredict = the coverage the views expect of the preview; fly = rendering the photos "
+      "and checking every segment against the ground truth; "
       "eval = the coverage figure; recon = COLMAP (features, matching, triangulation) and the "
       "preview mesh.\n";
   return WriteFileAtomically(work / "report.md", md);

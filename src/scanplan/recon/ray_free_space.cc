@@ -3,7 +3,9 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
+#include <limits>
 
 #include "scanplan/geometry/transform.h"
 
@@ -61,15 +63,26 @@ StatusOr<RayFreeSpace> RayFreeSpace::Build(const ColmapModel& model,
   std::vector<uint8_t> passed(static_cast<size_t>(cells.prod()), 0);
   const Eigen::AlignedBox3d box(space.origin_,
                                 space.origin_ + space.size_.cast<double>() * options.resolution_m);
-  auto cell_of = [&](const Eigen::Vector3d& p) -> int64_t {
+  const auto cell_of = [&](const Eigen::Vector3d& p) -> int64_t {
     const Eigen::Vector3d c = (p - space.origin_) / options.resolution_m;
     if (!(c.minCoeff() >= 0.0) || (c.array() >= cells.array()).any()) return -1;
     const Eigen::Vector3i cell = c.array().floor().cast<int>();
     return space.Index(cell.x(), cell.y(), cell.z());
   };
 
-  const double step = options.resolution_m / 4.0;
-  for (const auto& [point_id, point] : model.points3d) {
+  // Every line of sight, walked cell by cell (Amanatides & Woo 1987): a cell
+  // is passed when the segment runs at least a quarter cell inside it (a
+  // ray that only clips a corner says little of the cell). In parallel over
+  // points; cells are only ever set to 1 (relaxed atomic stores), so the
+  // result does not depend on the thread count.
+  std::vector<const ColmapPoint3d*> points;
+  points.reserve(model.points3d.size());
+  for (const auto& [point_id, point] : model.points3d) points.push_back(&point);
+  const double min_inside = options.resolution_m / 4.0;
+  const int64_t num_points = static_cast<int64_t>(points.size());
+#pragma omp parallel for schedule(dynamic, 256)
+  for (int64_t i = 0; i < num_points; ++i) {
+    const ColmapPoint3d& point = *points[static_cast<size_t>(i)];
     for (const ColmapTrackElement& element : point.track) {
       const ColmapImage* image = model.FindImage(element.image_id);
       if (image == nullptr) continue;
@@ -93,11 +106,45 @@ StatusOr<RayFreeSpace> RayFreeSpace::Build(const ColmapModel& model,
         t1 = std::min(t1, b);
       }
       if (!(t0 <= t1)) continue;
-      const int64_t steps = static_cast<int64_t>(std::ceil((t1 - t0) / step));
-      for (int64_t k = 0; k <= steps; ++k) {
-        const double t = std::min(t1, t0 + static_cast<double>(k) * step);
-        const int64_t index = cell_of(from + direction * t);
-        if (index >= 0) passed[index] = 1;
+      // The cell at t0 and, per axis, the parameter of the next boundary.
+      const Eigen::Vector3d start = (from + direction * t0 - space.origin_) / options.resolution_m;
+      Eigen::Vector3i cell;
+      Eigen::Vector3i step;
+      Eigen::Vector3d next_t, delta_t;
+      for (int axis = 0; axis < 3; ++axis) {
+        cell[axis] =
+            std::clamp(static_cast<int>(std::floor(start[axis])), 0, space.size_[axis] - 1);
+        if (direction[axis] > 1e-12) {
+          step[axis] = 1;
+          delta_t[axis] = options.resolution_m / direction[axis];
+          next_t[axis] =
+              (space.origin_[axis] + (cell[axis] + 1) * options.resolution_m - from[axis]) /
+              direction[axis];
+        } else if (direction[axis] < -1e-12) {
+          step[axis] = -1;
+          delta_t[axis] = -options.resolution_m / direction[axis];
+          next_t[axis] = (space.origin_[axis] + cell[axis] * options.resolution_m - from[axis]) /
+                         direction[axis];
+        } else {
+          step[axis] = 0;
+          delta_t[axis] = std::numeric_limits<double>::infinity();
+          next_t[axis] = std::numeric_limits<double>::infinity();
+        }
+      }
+      double t = t0;
+      while (t < t1) {
+        int axis = 0;
+        if (next_t[1] < next_t[axis]) axis = 1;
+        if (next_t[2] < next_t[axis]) axis = 2;
+        const double leave = std::min(next_t[axis], t1);
+        if (leave - t >= min_inside) {
+          std::atomic_ref<uint8_t>(passed[space.Index(cell.x(), cell.y(), cell.z())])
+              .store(1, std::memory_order_relaxed);
+        }
+        t = leave;
+        cell[axis] += step[axis];
+        next_t[axis] += delta_t[axis];
+        if (cell[axis] < 0 || cell[axis] >= space.size_[axis]) break;
       }
     }
   }
@@ -120,38 +167,39 @@ StatusOr<RayFreeSpace> RayFreeSpace::Build(const ColmapModel& model,
 }
 
 std::vector<uint8_t> RayFreeSpace::Morph(const std::vector<uint8_t>& cells, bool dilate) const {
-  // Dilation: a cell is set when any of its 26 neighbours is; erosion: kept
-  // only when all of them are (neighbours outside the grid do not count).
+  // Dilation: a cell is set when any of its 26 neighbours (or itself) is;
+  // erosion: kept only when all of them are (neighbours outside the grid do
+  // not count). The 3 x 3 x 3 box is separable: three 1-D passes (max or min
+  // of a cell and its two neighbours along x, then y, then z) give the same
+  // cells as the 27-cell test, in a third of the reads.
+  std::vector<uint8_t> in = cells;
   std::vector<uint8_t> out(cells.size(), 0);
-  for (int z = 0; z < size_.z(); ++z) {
-    for (int y = 0; y < size_.y(); ++y) {
-      for (int x = 0; x < size_.x(); ++x) {
-        const bool self = cells[Index(x, y, z)] != 0;
-        if (dilate ? self : !self) {
-          out[Index(x, y, z)] = self ? 1 : 0;
-          continue;
-        }
-        // dilate && !self: set if any neighbour is; erode && self: keep if all are.
-        bool result = !dilate;
-        for (int dz = -1; dz <= 1; ++dz) {
-          for (int dy = -1; dy <= 1; ++dy) {
-            for (int dx = -1; dx <= 1; ++dx) {
-              const int nx = x + dx, ny = y + dy, nz = z + dz;
-              if (nx < 0 || ny < 0 || nz < 0 || nx >= size_.x() || ny >= size_.y() ||
-                  nz >= size_.z()) {
-                continue;
-              }
-              const bool neighbour = cells[Index(nx, ny, nz)] != 0;
-              if (dilate && neighbour) result = true;
-              if (!dilate && !neighbour) result = false;
-            }
+  const int64_t strides[3] = {1, size_.x(), static_cast<int64_t>(size_.x()) * size_.y()};
+  for (int axis = 0; axis < 3; ++axis) {
+    const int64_t stride = strides[axis];
+    const int n = size_[axis];
+#pragma omp parallel for schedule(static)
+    for (int z = 0; z < size_.z(); ++z) {
+      for (int y = 0; y < size_.y(); ++y) {
+        for (int x = 0; x < size_.x(); ++x) {
+          const int along = axis == 0 ? x : (axis == 1 ? y : z);
+          const int64_t index = Index(x, y, z);
+          uint8_t value = in[index];
+          if (along > 0) {
+            value =
+                dilate ? std::max(value, in[index - stride]) : std::min(value, in[index - stride]);
           }
+          if (along + 1 < n) {
+            value =
+                dilate ? std::max(value, in[index + stride]) : std::min(value, in[index + stride]);
+          }
+          out[index] = value;
         }
-        out[Index(x, y, z)] = result ? 1 : 0;
       }
     }
+    std::swap(in, out);
   }
-  return out;
+  return in;
 }
 
 bool RayFreeSpace::IsKnownFree(const Eigen::Vector3d& point) const {

@@ -73,10 +73,11 @@ struct RayFreeSpaceOptions {
 class RayFreeSpace {
  public:
   // Rasterises the segments camera centre -> point of every track element
-  // of `model` inside `bounds` (parts outside are clipped), sampled every
-  // resolution / 4 along each segment. Errors (INVALID_ARGUMENT):
-  // options.Check(); an empty or non-finite `bounds`; more cells than
-  // options.max_cells. Deterministic (no threads).
+  // of `model` inside `bounds` (parts outside are clipped), walked cell by
+  // cell: a cell is passed where a segment runs at least resolution / 4
+  // inside it. Errors (INVALID_ARGUMENT): options.Check(); an empty or
+  // non-finite `bounds`; more cells than options.max_cells. Runs on all
+  // OpenMP threads; deterministic (the same cells for any thread count).
   static StatusOr<RayFreeSpace> Build(const ColmapModel& model, const Eigen::AlignedBox3d& bounds,
                                       const RayFreeSpaceOptions& options = {});
 

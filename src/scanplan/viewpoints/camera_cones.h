@@ -75,12 +75,12 @@ struct CameraConeOptions {
   double practical_angle_deg = 40.0;
   // Resolution of the Fibonacci sphere the candidates are taken from: the
   // number of points the WHOLE sphere would have. The cap within the
-  // practical angle gets max(1, round(n (1 - cos angle) / 2)) of them
-  // (35 for the defaults, about 11.7 degrees apart: close enough for a
-  // pair inside the 10-30 degree triangulation band of view_selection.h,
-  // and a third of the ray tests of 1000 points, with the same coverage on
-  // the castle). >= 1, <= 1,000,000.
-  int num_sphere_points = 300;
+  // practical angle gets max(1, round(n (1 - cos angle) / 2)) of them (18
+  // for the defaults, about 16 degrees apart). The global selection draws
+  // on the cones of every neighbouring target, so a coarse cone loses
+  // nothing there and halves the visibility rays (docs/experiments.md).
+  // >= 1, <= 1,000,000.
+  int num_sphere_points = 150;
   // Ground sample distance wanted on the target, metres per pixel: the
   // candidates lie at camera.DistanceForGsd(target_gsd_m_per_px) from the
   // look-at. > 0, finite.

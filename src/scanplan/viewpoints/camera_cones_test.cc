@@ -45,6 +45,13 @@ int CountTooSteep(const std::vector<Eigen::Vector3d>& cap) {
   return static_cast<int>(std::count_if(cap.begin(), cap.end(), TooSteep));
 }
 
+// The cones of the counts below: a 300-point sphere, 35 points within the
+// 40 degree practical angle (round(300 (1 - cos 40) / 2) = 35).
+CameraConeOptions Sphere300(CameraConeOptions options = {}) {
+  options.num_sphere_points = 300;
+  return options;
+}
+
 TEST(CameraConeOptionsTest, DefaultsAreValid) { EXPECT_TRUE(CameraConeOptions{}.Check().ok()); }
 
 TEST(CameraConeOptionsTest, CheckNamesTheBrokenRule) {
@@ -85,7 +92,7 @@ TEST(CameraConesTest, BoxFaceCandidatesFaceTheTarget) {
   const std::vector<ViewTarget> targets = {FrontTarget()};
   CameraConeStats stats;
   const StatusOr<std::vector<CandidateView>> candidates =
-      CameraCones(targets, camera, *mesh, Polygon2d{}, CameraConeOptions{}, &stats);
+      CameraCones(targets, camera, *mesh, Polygon2d{}, Sphere300(), &stats);
   ASSERT_TRUE(candidates.ok()) << candidates.status().ToString();
 
   // round(300 (1 - cos 40 deg) / 2) = round(35.09) = 35 cap points; the
@@ -139,7 +146,7 @@ TEST(CameraConesTest, WallBlocksPartOfTheCone) {
   const std::vector<ViewTarget> targets = {FrontTarget()};
   CameraConeStats stats;
   const StatusOr<std::vector<CandidateView>> candidates =
-      CameraCones(targets, TestCamera(), *mesh, Polygon2d{}, CameraConeOptions{}, &stats);
+      CameraCones(targets, TestCamera(), *mesh, Polygon2d{}, Sphere300(), &stats);
   ASSERT_TRUE(candidates.ok()) << candidates.status().ToString();
 
   const std::vector<Eigen::Vector3d> cap = DefaultCap(Eigen::Vector3d::UnitX());
@@ -166,8 +173,8 @@ TEST(CameraConesTest, RoiExcludesFarCandidates) {
   const std::vector<ViewTarget> targets = {FrontTarget()};
   const Polygon2d roi = Polygon2d::Rectangle(-50, -50, 20, 50);
   CameraConeStats stats;
-  const StatusOr<std::vector<CandidateView>> candidates = CameraCones(
-      targets, camera, *mesh, roi, CameraConeOptions{.target_gsd_m_per_px = 0.02}, &stats);
+  const StatusOr<std::vector<CandidateView>> candidates =
+      CameraCones(targets, camera, *mesh, roi, Sphere300({.target_gsd_m_per_px = 0.02}), &stats);
   ASSERT_TRUE(candidates.ok()) << candidates.status().ToString();
   const double distance = camera.DistanceForGsd(0.02);
   int outside = 0;
@@ -191,9 +198,8 @@ TEST(CameraConesTest, LookAtOutsideRoiGivesNoCandidates) {
   const std::unique_ptr<RayCaster> mesh = Build(Box());
   const std::vector<ViewTarget> targets = {FrontTarget()};
   CameraConeStats stats;
-  const StatusOr<std::vector<CandidateView>> candidates =
-      CameraCones(targets, TestCamera(), *mesh, Polygon2d::Rectangle(-50, -50, 9, 50),
-                  CameraConeOptions{}, &stats);
+  const StatusOr<std::vector<CandidateView>> candidates = CameraCones(
+      targets, TestCamera(), *mesh, Polygon2d::Rectangle(-50, -50, 9, 50), Sphere300(), &stats);
   ASSERT_TRUE(candidates.ok()) << candidates.status().ToString();
   EXPECT_TRUE(candidates->empty());
   EXPECT_EQ(stats.rejected_roi, 35);
@@ -209,7 +215,7 @@ TEST(CameraConesTest, TargetUnderTheBoxIsReportedWithoutCandidates) {
       ViewTarget{.look_at = Eigen::Vector3d(5, 5, 0), .normal = -Eigen::Vector3d::UnitZ()}};
   CameraConeStats stats;
   const StatusOr<std::vector<CandidateView>> candidates =
-      CameraCones(targets, TestCamera(), *mesh, Polygon2d{}, CameraConeOptions{}, &stats);
+      CameraCones(targets, TestCamera(), *mesh, Polygon2d{}, Sphere300(), &stats);
   ASSERT_TRUE(candidates.ok()) << candidates.status().ToString();
   const int steep = CountTooSteep(DefaultCap(Eigen::Vector3d::UnitX()));
   EXPECT_EQ(static_cast<int>(candidates->size()), 35 - steep);
@@ -239,18 +245,17 @@ TEST(CameraConesTest, ClearanceHeightAndPitchLimits) {
 
   CameraConeStats stats;
   ASSERT_TRUE(CameraCones(targets, TestCamera(), *mesh, Polygon2d{},
-                          CameraConeOptions{.clearance_m = 5.0}, &stats)
+                          Sphere300({.clearance_m = 5.0}), &stats)
                   .ok());
   EXPECT_EQ(stats.rejected_clearance, near);
 
   ASSERT_TRUE(CameraCones(targets, TestCamera(), *mesh, Polygon2d{},
-                          CameraConeOptions{.min_height_m = 5.0}, &stats)
+                          Sphere300({.min_height_m = 5.0}), &stats)
                   .ok());
   EXPECT_EQ(stats.rejected_height, below);
 
-  const StatusOr<std::vector<CandidateView>> level =
-      CameraCones(targets, TestCamera(), *mesh, Polygon2d{},
-                  CameraConeOptions{.max_gimbal_pitch_deg = 0.0}, &stats);
+  const StatusOr<std::vector<CandidateView>> level = CameraCones(
+      targets, TestCamera(), *mesh, Polygon2d{}, Sphere300({.max_gimbal_pitch_deg = 0.0}), &stats);
   ASSERT_TRUE(level.ok());
   EXPECT_EQ(stats.rejected_pitch, below);
   for (const CandidateView& view : *level) EXPECT_LE(view.gimbal_pitch_deg, 0.0);
@@ -269,10 +274,10 @@ TEST(CameraConesTest, SameResultForAnyThreadCount) {
   const int threads = omp_get_max_threads();
   omp_set_num_threads(1);
   const StatusOr<std::vector<CandidateView>> one =
-      CameraCones(targets, TestCamera(), *mesh, Polygon2d{}, CameraConeOptions{});
+      CameraCones(targets, TestCamera(), *mesh, Polygon2d{}, Sphere300());
   omp_set_num_threads(3);
   const StatusOr<std::vector<CandidateView>> three =
-      CameraCones(targets, TestCamera(), *mesh, Polygon2d{}, CameraConeOptions{});
+      CameraCones(targets, TestCamera(), *mesh, Polygon2d{}, Sphere300());
   omp_set_num_threads(threads);
   ASSERT_TRUE(one.ok() && three.ok());
   ASSERT_EQ(one->size(), three->size());
@@ -287,7 +292,7 @@ TEST(CameraConesTest, NoTargetsGiveNoCandidates) {
   const std::unique_ptr<RayCaster> mesh = Build(Box());
   CameraConeStats stats;
   const StatusOr<std::vector<CandidateView>> candidates =
-      CameraCones({}, TestCamera(), *mesh, Polygon2d{}, CameraConeOptions{}, &stats);
+      CameraCones({}, TestCamera(), *mesh, Polygon2d{}, Sphere300(), &stats);
   ASSERT_TRUE(candidates.ok());
   EXPECT_TRUE(candidates->empty());
   EXPECT_EQ(stats.candidates_tried, 0);
@@ -299,32 +304,32 @@ TEST(CameraConesTest, BadInputs) {
   {
     const std::vector<ViewTarget> targets = {
         FrontTarget(), ViewTarget{.look_at = Eigen::Vector3d(1, 2, 3), .normal = {0, 0, 0}}};
-    const auto result = CameraCones(targets, camera, *mesh, Polygon2d{}, CameraConeOptions{});
+    const auto result = CameraCones(targets, camera, *mesh, Polygon2d{}, Sphere300());
     EXPECT_EQ(result.status().code(), StatusCode::kInvalidArgument);
     EXPECT_THAT(result.status().message(), HasSubstr("target 1: normal"));
   }
   {
     const std::vector<ViewTarget> targets = {
         ViewTarget{.look_at = Eigen::Vector3d(std::numeric_limits<double>::quiet_NaN(), 0, 0)}};
-    const auto result = CameraCones(targets, camera, *mesh, Polygon2d{}, CameraConeOptions{});
+    const auto result = CameraCones(targets, camera, *mesh, Polygon2d{}, Sphere300());
     EXPECT_EQ(result.status().code(), StatusCode::kInvalidArgument);
     EXPECT_THAT(result.status().message(), HasSubstr("target 0: look_at"));
   }
   const std::vector<ViewTarget> targets = {FrontTarget()};
   {
     const Polygon2d line{.vertices = {{0, 0}, {1, 1}}};
-    const auto result = CameraCones(targets, camera, *mesh, line, CameraConeOptions{});
+    const auto result = CameraCones(targets, camera, *mesh, line, Sphere300());
     EXPECT_EQ(result.status().code(), StatusCode::kInvalidArgument);
     EXPECT_THAT(result.status().message(), HasSubstr("CameraCones: roi"));
   }
   {
-    const auto result = CameraCones(targets, Camera{}, *mesh, Polygon2d{}, CameraConeOptions{});
+    const auto result = CameraCones(targets, Camera{}, *mesh, Polygon2d{}, Sphere300());
     EXPECT_EQ(result.status().code(), StatusCode::kInvalidArgument);
     EXPECT_THAT(result.status().message(), HasSubstr("CameraCones: camera"));
   }
   {
-    const auto result = CameraCones(targets, camera, *mesh, Polygon2d{},
-                                    CameraConeOptions{.practical_angle_deg = 95});
+    const auto result =
+        CameraCones(targets, camera, *mesh, Polygon2d{}, Sphere300({.practical_angle_deg = 95}));
     EXPECT_EQ(result.status().code(), StatusCode::kInvalidArgument);
     EXPECT_THAT(result.status().message(), HasSubstr("practical_angle_deg = 95"));
   }

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <memory>
 #include <numbers>
+#include <unordered_map>
 
 #include "scanplan/analysis/targets.h"
 #include "scanplan/geometry/raycaster.h"
@@ -31,6 +32,47 @@ int KeepFlyable(const CandidatePredicate& flyable, std::vector<CandidateView>* c
     if (keep[i] != 0) kept.push_back(std::move((*candidates)[i]));
   }
   const int dropped = static_cast<int>(n - static_cast<int64_t>(kept.size()));
+  *candidates = std::move(kept);
+  return dropped;
+}
+
+// Drops every candidate that another, earlier one nearly repeats: camera
+// centres in the same cell of `cell_m` and viewing directions within
+// `angle_deg` (the clusters of one wall propose nearly the same views from
+// their overlapping cones; the selection gains nothing from the copies but
+// pays their visibility rays). Keeps the order; returns how many it
+// dropped. cell_m = 0: none.
+int MergeNearDuplicates(double cell_m, double angle_deg, std::vector<CandidateView>* candidates) {
+  if (!(cell_m > 0.0)) return 0;
+  const double cos_max = std::cos(angle_deg * std::numbers::pi / 180.0);
+  struct CellKey {
+    int64_t x, y, z;
+    bool operator==(const CellKey&) const = default;
+  };
+  struct CellHash {
+    size_t operator()(const CellKey& k) const {
+      return std::hash<int64_t>()(k.x * 73856093 ^ k.y * 19349663 ^ k.z * 83492791);
+    }
+  };
+  std::unordered_map<CellKey, std::vector<int>, CellHash> kept_in_cell;  // indices into `kept`
+  std::vector<CandidateView> kept;
+  std::vector<Eigen::Vector3d> directions;  // of `kept`
+  kept.reserve(candidates->size());
+  for (CandidateView& view : *candidates) {
+    const Eigen::Vector3d direction = (view.look_at - view.position).normalized();
+    const CellKey key{static_cast<int64_t>(std::floor(view.position.x() / cell_m)),
+                      static_cast<int64_t>(std::floor(view.position.y() / cell_m)),
+                      static_cast<int64_t>(std::floor(view.position.z() / cell_m))};
+    std::vector<int>& in_cell = kept_in_cell[key];
+    const bool repeated = std::any_of(in_cell.begin(), in_cell.end(), [&](int k) {
+      return directions[k].dot(direction) >= cos_max;
+    });
+    if (repeated) continue;
+    in_cell.push_back(static_cast<int>(kept.size()));
+    directions.push_back(direction);
+    kept.push_back(std::move(view));
+  }
+  const int dropped = static_cast<int>(candidates->size() - kept.size());
   *candidates = std::move(kept);
   return dropped;
 }
@@ -134,6 +176,15 @@ Status PlanViewsOptions::Check() const {
     return InvalidArgumentError(fmt::format(
         "PlanViewsOptions::target_gsd_m_per_px = {} must be > 0 and finite (metres per pixel)",
         target_gsd_m_per_px));
+  }
+  if (!(merge_cell_m >= 0.0) || !std::isfinite(merge_cell_m)) {
+    return InvalidArgumentError(fmt::format(
+        "PlanViewsOptions::merge_cell_m = {} must be >= 0 and finite (0 = keep every candidate)",
+        merge_cell_m));
+  }
+  if (!(merge_angle_deg >= 0.0 && merge_angle_deg <= 90.0)) {
+    return InvalidArgumentError(fmt::format(
+        "PlanViewsOptions::merge_angle_deg = {} must be in [0, 90] degrees", merge_angle_deg));
   }
   if (!(hypothesis_weight >= 0.0 && hypothesis_weight <= 10.0)) {
     return InvalidArgumentError(fmt::format(
@@ -316,6 +367,7 @@ StatusOr<PlanViewsResult> PlanViews(const std::variant<TriangleMesh, PointCloud>
       candidates.begin(), candidates.end(),
       [](const CandidateView& a, const CandidateView& b) { return a.target < b.target; });
   result.widened_targets = static_cast<int>(std::count(widened.begin(), widened.end(), 1));
+  result.merged_candidates = MergeNearDuplicates(o.merge_cell_m, o.merge_angle_deg, &candidates);
   const std::vector<int> per_target = CandidatesPerTarget(candidates, view_targets.size());
   result.num_candidates = static_cast<int>(candidates.size());
   mark("camera_cones");
@@ -326,6 +378,9 @@ StatusOr<PlanViewsResult> PlanViews(const std::variant<TriangleMesh, PointCloud>
                                SelectionContext{.existing = observed, .start = o.home}));
   const ViewSelectionResult& selection = result.selection;
   mark("selection");
+  for (const auto& [step, seconds] : selection.seconds) {
+    result.seconds.emplace_back("selection/" + step, seconds);
+  }
 
   // ---- The plan and its report.
   ordered_json classes = ordered_json::object();
@@ -387,6 +442,7 @@ StatusOr<PlanViewsResult> PlanViews(const std::variant<TriangleMesh, PointCloud>
         {"pitch", cone_stats.rejected_pitch},
         {"not_flyable", result.rejected_not_flyable}}},
       {"widened_targets", result.widened_targets},
+      {"merged_candidates", result.merged_candidates},
       {"distance_factors", o.distance_factors},
       {"selection", SelectionJson(selection)},
       {"unseen_targets", unseen},

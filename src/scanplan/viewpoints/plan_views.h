@@ -66,6 +66,13 @@ struct PlanViewsOptions {
   // still holds near the look-at. Each in [1, selection.gsd_tolerance],
   // not empty.
   std::vector<double> distance_factors = {1.0, 1.2};
+  // Candidates nearly repeating an earlier one (camera centres in the same
+  // cell of merge_cell_m, viewing directions within merge_angle_deg) are
+  // dropped before the selection: overlapping cones of neighbouring
+  // clusters propose the same views. Metres (>= 0; 0 = keep all) and
+  // degrees (in [0, 90]).
+  double merge_cell_m = 1.5;
+  double merge_angle_deg = 8.0;
   // Orientation hypotheses: a preview's triangles bridge the gaps between
   // sparse points, so near the ground and at edges its normals are often
   // tens of degrees off the truth (a slope from a wall's top to the
@@ -111,12 +118,16 @@ struct PlanViewsResult {
   double outside_roi_area_m2 = 0.0;
   int num_clusters = 0;
   int num_noise = 0;
-  int num_candidates = 0;        // kept by the cones and by `flyable`
+  int num_candidates = 0;        // kept by the cones, `flyable` and the merge
   int rejected_not_flyable = 0;  // the practical cone's candidates `flyable` refused
   // Targets that took the wide cone's candidates (PlanViewsOptions::wide_angle_deg).
   int widened_targets = 0;
+  // Candidates dropped as near repeats (PlanViewsOptions::merge_cell_m).
+  int merged_candidates = 0;
   ViewSelectionResult selection;
-  // Seconds per stage: deficiency, clustering, camera_cones, selection.
+  // Seconds per stage: deficiency, clustering, camera_cones, selection; then
+  // the selection's own steps as "selection/<step>" (parts of
+  // "selection", not to be added to it).
   std::vector<std::pair<std::string, double>> seconds;
 };
 

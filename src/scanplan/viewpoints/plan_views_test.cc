@@ -58,10 +58,10 @@ TEST(PlanViewsTest, OnlyFlyableCandidatesAreChosen) {
   // The drone may not go east of x = 5 (the box spans 0..10). The east
   // face (x = 10) can be seen only from x > 10, so it gets no view; the
   // west face (x = 0) is still photographed, and every view is flyable.
-  // (The wide cone is off: it would add candidates to the targets the
-  // predicate leaves without, and the counts below would not add up.)
+  // (The wide cone and the merge of near repeats are off: they would add
+  // or drop candidates unevenly, and the counts below would not add up.)
   const PlanViewsOptions options{
-      .target_gsd_m_per_px = 0.01, .target_all = true, .wide_angle_deg = 40.0};
+      .target_gsd_m_per_px = 0.01, .target_all = true, .wide_angle_deg = 40.0, .merge_cell_m = 0.0};
   const PlanViewsResult all = PlanViews(Box(), {}, TestCamera(), options).value();
   const CandidatePredicate west = [](const Eigen::Vector3d& p) { return p.x() <= 5.0; };
   const PlanViewsResult flyable = PlanViews(Box(), {}, TestCamera(), options, west).value();

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <memory>
 #include <numbers>
 #include <queue>
 #include <utility>
@@ -187,8 +188,55 @@ std::vector<SampleBall> SampleBalls(const SampleSet& samples, int num_targets) {
   return balls;
 }
 
+// A camera's frustum as bounds on the normalised image coordinates x/z and
+// y/z, from its image border unprojected (distortion included), widened by
+// 5 %: for culling whole targets, never for the per-sample test.
+struct FrustumBounds {
+  double min_x = 0.0, max_x = 0.0, min_y = 0.0, max_y = 0.0;
+};
+
+FrustumBounds FrustumOf(const Camera& camera) {
+  FrustumBounds b;
+  constexpr int kSteps = 16;
+  bool first = true;
+  for (int i = 0; i <= kSteps; ++i) {
+    const double u = camera.width * static_cast<double>(i) / kSteps;
+    const double v = camera.height * static_cast<double>(i) / kSteps;
+    for (const Eigen::Vector2d& pixel :
+         {Eigen::Vector2d(u, 0.0), Eigen::Vector2d(u, camera.height), Eigen::Vector2d(0.0, v),
+          Eigen::Vector2d(camera.width, v)}) {
+      const Eigen::Vector2d n = camera.NormalizedFromImg(pixel);
+      if (first) {
+        b = {n.x(), n.x(), n.y(), n.y()};
+        first = false;
+      }
+      b.min_x = std::min(b.min_x, n.x());
+      b.max_x = std::max(b.max_x, n.x());
+      b.min_y = std::min(b.min_y, n.y());
+      b.max_y = std::max(b.max_y, n.y());
+    }
+  }
+  const double pad_x = 0.05 * (b.max_x - b.min_x);
+  const double pad_y = 0.05 * (b.max_y - b.min_y);
+  return {b.min_x - pad_x, b.max_x + pad_x, b.min_y - pad_y, b.max_y + pad_y};
+}
+
+// Whether a ball (centre in camera coordinates, radius) can meet the
+// frustum: it is outside when it lies wholly behind the camera or wholly
+// beyond one of the four side planes x = t z (unit normal (1, 0, -t) /
+// sqrt(1 + t^2)), and so on.
+bool BallMeetsFrustum(const Eigen::Vector3d& c, double radius, const FrustumBounds& f) {
+  if (c.z() < -radius) return false;
+  auto beyond = [radius](double along, double z, double t, double sign) {
+    return sign * (along - t * z) > radius * std::sqrt(1.0 + t * t);
+  };
+  return !(beyond(c.x(), c.z(), f.max_x, 1.0) || beyond(c.x(), c.z(), f.min_x, -1.0) ||
+           beyond(c.y(), c.z(), f.max_y, 1.0) || beyond(c.y(), c.z(), f.min_y, -1.0));
+}
+
 // visible[v]: the samples view v sees, ascending. One view per work item;
-// the cheap tests (range, incidence, image) run before the ray.
+// targets whose sample ball misses the view's range or frustum are skipped
+// whole; the cheap tests (range, incidence, image) run before the ray.
 std::vector<std::vector<int>> ComputeVisibility(std::span<const PosedView> views,
                                                 const SampleSet& samples,
                                                 std::span<const SampleBall> balls,
@@ -200,38 +248,76 @@ std::vector<std::vector<int>> ComputeVisibility(std::span<const PosedView> views
   const int num_targets = static_cast<int>(balls.size());
   const int num_views = static_cast<int>(views.size());
   // Targets near a view: ball centres within its range + the largest ball
-  // radius, then the exact ball test.
-  std::vector<Eigen::Vector3d> centres(num_targets);
-  double max_radius = 0.0;
-  for (int t = 0; t < num_targets; ++t) {
-    centres[t] = balls[t].centre;
-    max_radius = std::max(max_radius, balls[t].radius);
+  // radius of their group, then the exact ball test. Two groups, the balls
+  // up to the 95th percentile radius and the rest, so a few large targets
+  // (ground clusters) do not widen every view's search.
+  struct Group {
+    std::vector<int> targets;
+    std::vector<Eigen::Vector3d> centres;
+    double max_radius = 0.0;
+    Vector3dCloud cloud;
+    std::unique_ptr<PointKdTree> tree;
+  };
+  std::vector<double> radii;
+  for (const SampleBall& ball : balls) radii.push_back(ball.radius);
+  double split_radius = 0.0;
+  if (!radii.empty()) {
+    std::nth_element(radii.begin(),
+                     radii.begin() + static_cast<std::ptrdiff_t>(radii.size() * 95 / 100),
+                     radii.end());
+    split_radius = radii[radii.size() * 95 / 100];
   }
-  const Vector3dCloud cloud{.points = &centres};
-  PointKdTree tree(3, cloud, nanoflann::KDTreeSingleIndexAdaptorParams(kPointKdTreeLeafSize));
+  Group groups[2];
+  for (int t = 0; t < num_targets; ++t) {
+    Group& group = groups[balls[t].radius <= split_radius ? 0 : 1];
+    group.targets.push_back(t);
+    group.centres.push_back(balls[t].centre);
+    group.max_radius = std::max(group.max_radius, balls[t].radius);
+  }
+  for (Group& group : groups) {
+    if (group.targets.empty()) continue;
+    group.cloud = Vector3dCloud{.points = &group.centres};
+    group.tree = std::make_unique<PointKdTree>(
+        3, group.cloud, nanoflann::KDTreeSingleIndexAdaptorParams(kPointKdTreeLeafSize));
+  }
   std::vector<std::vector<int>> visible(views.size());
+  // Frusta per distinct camera (the candidates share one).
+  std::vector<std::pair<const Camera*, FrustumBounds>> frusta;
+  for (const PosedView& view : views) {
+    if (std::none_of(frusta.begin(), frusta.end(),
+                     [&](const auto& f) { return f.first == view.camera; })) {
+      frusta.emplace_back(view.camera, FrustumOf(*view.camera));
+    }
+  }
 #pragma omp parallel for schedule(dynamic, 4)
   for (int v = 0; v < num_views; ++v) {
     const PosedView& view = views[v];
+    const FrustumBounds& frustum = std::find_if(frusta.begin(), frusta.end(), [&](const auto& f) {
+                                     return f.first == view.camera;
+                                   })->second;
     const Eigen::Vector3d& centre = view.centre;
     const double max_range = view.camera->DistanceForGsd(max_gsd);
-    const double search_radius = max_range + max_radius;
-    // nanoflann's radius is squared and exclusive: widen it a little.
-    const double search_radius2 = search_radius * search_radius * (1.0 + 1e-9) + 1e-12;
-    std::vector<int>& seen = visible[v];
-    std::vector<std::pair<uint32_t, double>> near;
-    if (num_targets > 0) {
-      tree.radiusSearch(centre.data(), search_radius2, near,
-                        nanoflann::SearchParams(32, 0.0f, false));
+    std::vector<int> near;
+    for (const Group& group : groups) {
+      if (!group.tree) continue;
+      const double search_radius = max_range + group.max_radius;
+      // nanoflann's radius is squared and exclusive: widen it a little.
+      const double search_radius2 = search_radius * search_radius * (1.0 + 1e-9) + 1e-12;
+      std::vector<std::pair<uint32_t, double>> found;
+      group.tree->radiusSearch(centre.data(), search_radius2, found,
+                               nanoflann::SearchParams(32, 0.0f, false));
+      for (const auto& item : found) near.push_back(group.targets[item.first]);
     }
-    std::vector<int> near_targets;
-    near_targets.reserve(near.size());
-    for (const auto& item : near) near_targets.push_back(static_cast<int>(item.first));
-    std::sort(near_targets.begin(), near_targets.end());  // samples stay ascending
-    for (const int t : near_targets) {
+    std::vector<int>& seen = visible[v];
+    // The cheap tests first; the lines of sight of the samples that pass
+    // go to the ray caster together, as coherent packets (one origin).
+    std::vector<int> passed;
+    std::vector<Eigen::Vector3d> ends;
+    for (const int t : near) {
       const int begin = samples.begin[t];
       const int end = samples.begin[t + 1];
-      if (begin == end || (balls[t].centre - centre).norm() - balls[t].radius > max_range) {
+      if (begin == end || (balls[t].centre - centre).norm() - balls[t].radius > max_range ||
+          !BallMeetsFrustum(view.cam_from_world * balls[t].centre, balls[t].radius, frustum)) {
         continue;
       }
       for (int s = begin; s < end; ++s) {
@@ -243,10 +329,17 @@ std::vector<std::vector<int>> ComputeVisibility(std::span<const PosedView> views
         const Eigen::Vector3d point_in_cam = view.cam_from_world * point;
         if (!(point_in_cam.z() > 0.0)) continue;
         if (!view.camera->InImage(view.camera->ImgFromCam(point_in_cam))) continue;
-        if (!mesh.SegmentClear(centre, point + lift * samples.normals[s])) continue;
-        seen.push_back(s);
+        passed.push_back(s);
+        ends.push_back(point + lift * samples.normals[s]);
       }
     }
+    const std::vector<Eigen::Vector3d> starts(ends.size(), centre);
+    const std::vector<uint8_t> clear =
+        mesh.SegmentClearBatch(starts, ends, 0.0, RayCoherence::kCoherent);
+    for (size_t i = 0; i < passed.size(); ++i) {
+      if (clear[i] != 0) seen.push_back(passed[i]);
+    }
+    std::sort(seen.begin(), seen.end());
   }
   return visible;
 }
@@ -779,15 +872,21 @@ StatusOr<ViewSelectionResult> SelectViews(std::span<const CandidateView> candida
     all.push_back({.camera = &camera, .cam_from_world = c.cam_from_world, .centre = c.position});
   }
   all.insert(all.end(), views.begin(), views.end());
+  ViewSelectionResult result;
+  Timer timer;
+  auto mark = [&](const char* step) {
+    result.seconds.emplace_back(step, timer.ElapsedSeconds());
+    timer.Restart();
+  };
   ASSIGN_OR_RETURN(const SampleSet samples, GatherSamples(targets, options.max_samples_per_target));
   const std::vector<SampleBall> balls = SampleBalls(samples, num_targets);
   const std::vector<std::vector<int>> visible =
       ComputeVisibility(all, samples, balls, mesh, options);
+  mark("visibility");
 
   CoverageState state(samples, all, visible, options.min_triangulation_angle_deg,
                       options.views_per_sample);
   for (int e = num_candidates; e < static_cast<int>(all.size()); ++e) state.Add(e);
-  ViewSelectionResult result;
   for (size_t s = 0; s < samples.areas.size(); ++s) {
     if (state.Covered(static_cast<int>(s)) && samples.is_hypothesis[s] == 0) {
       result.existing_covered_area_m2 += samples.areas[s];
@@ -811,6 +910,7 @@ StatusOr<ViewSelectionResult> SelectViews(std::span<const CandidateView> candida
         state.Add(pool[i]);
       }
     }
+    mark("choice");
   } else {
     const double footprint = static_cast<double>(camera.width) * camera.height *
                              options.target_gsd_m_per_px * options.target_gsd_m_per_px;
@@ -819,9 +919,12 @@ StatusOr<ViewSelectionResult> SelectViews(std::span<const CandidateView> candida
     const TravelCost travel(options, context.start);
     GlobalSelection selection(candidates, visible, samples, state, travel, rate_min);
     selection.Greedy();
+    mark("greedy");
     const std::vector<int> greedy = selection.Chosen();
     if (options.remove_redundant) selection.RemovalPass(greedy);
+    mark("removal");
     selection.Swaps(options);
+    mark("swaps");
     chosen = selection.Chosen();
     result.greedy_views = selection.greedy_views();
     result.removed_views = selection.removed_views();
@@ -866,6 +969,7 @@ StatusOr<ViewSelectionResult> SelectViews(std::span<const CandidateView> candida
   for (int c = 0; c < num_candidates; ++c) {
     result.num_visible_pairs += static_cast<int64_t>(visible[c].size());
   }
+  mark("figures");
   return result;
 }
 

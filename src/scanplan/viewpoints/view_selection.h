@@ -66,6 +66,8 @@
 #include <cstdint>
 #include <optional>
 #include <span>
+#include <string>
+#include <utility>
 #include <vector>
 
 #include "scanplan/analysis/deficiency.h"
@@ -199,6 +201,10 @@ struct ViewSelectionResult {
   // (candidate, sample) pairs found visible; the size of the sparse
   // visibility table.
   int64_t num_visible_pairs = 0;
+  // Seconds per step: visibility, greedy, removal, swaps (kCoverage) or
+  // choice (kThesis), figures. Not part of any file: the same inputs give
+  // the same views, not the same times.
+  std::vector<std::pair<std::string, double>> seconds;
 };
 
 // Chooses views among `candidates` (CameraCones output: candidates[i].target

@@ -71,7 +71,8 @@ Scene MakeScene(std::vector<ViewTarget> targets, const TriangleMesh& mesh = Box(
   scene.mesh = Build(mesh);
   scene.targets = std::move(targets);
   StatusOr<std::vector<CandidateView>> candidates =
-      CameraCones(scene.targets, scene.camera, *scene.mesh, Polygon2d{}, CameraConeOptions{});
+      CameraCones(scene.targets, scene.camera, *scene.mesh, Polygon2d{},
+                  CameraConeOptions{.num_sphere_points = 300});  // 35 per cone
   SCANPLAN_CHECK_OK(candidates.status());
   scene.candidates = std::move(candidates).value();
   return scene;
