@@ -163,8 +163,14 @@ StatusOr<FlightZone> FlightZone::Build(const RayCaster& caster, const FlightRegi
       }
     }
   }
-  const std::vector<ClosestPointResult> closest = caster.ClosestPointBatch(centres, r);
+  // The distances go up to r plus the cell's half diagonal: beyond that a
+  // cell is wholly clear (the distance field's "far"), which is all the
+  // segment pre-check needs.
+  const double half_diagonal = 0.5 * std::sqrt(3.0) * res;
+  const double far = r + half_diagonal;
+  const std::vector<ClosestPointResult> closest = caster.ClosestPointBatch(centres, far);
   std::vector<uint8_t> safe(centres.size(), 0);
+  zone.clear_.assign(static_cast<size_t>(grid.num_cells()), 0);
   const int64_t n = static_cast<int64_t>(centres.size());
 #pragma omp parallel for schedule(dynamic, 1024)
   for (int64_t i = 0; i < n; ++i) {
@@ -172,6 +178,10 @@ StatusOr<FlightZone> FlightZone::Build(const RayCaster& caster, const FlightRegi
     bool ok = !(closest[k].found && closest[k].distance < r);
     if (ok && zone.known_free_) ok = zone.known_free_(centres[k]);
     safe[k] = ok ? 1 : 0;
+    // Every point of the cell is at least r from the mesh.
+    if (ok && !(closest[k].found && closest[k].distance < far)) {
+      zone.clear_[static_cast<size_t>(inside[k])] = 1;
+    }
   }
   for (size_t k = 0; k < inside.size(); ++k) {
     // Safe cells are marked free for the reachability search below.
@@ -233,10 +243,24 @@ std::optional<Eigen::Vector3i> FlightZone::ReachableCellFor(const Eigen::Vector3
 bool FlightZone::SegmentAllowed(const Eigen::Vector3d& p, const Eigen::Vector3d& q) const {
   const Eigen::Vector3d gp = grid_.ToGrid(p);
   const Eigen::Vector3d gq = grid_.ToGrid(q);
+  bool all_clear = true;  // every touched cell wholly r from the mesh
   const bool in_zone = grid_.TraverseSegment(gp, gq, [&](const Eigen::Vector3i& c) {
-    return IsReachable(c) || CellHolds(c, gp) || CellHolds(c, gq);
+    const bool ok = IsReachable(c) || CellHolds(c, gp) || CellHolds(c, gq);
+    all_clear = all_clear && ok && clear_[static_cast<size_t>(grid_.Index(c))] != 0;
+    return ok;
   });
-  return in_zone && caster_->SegmentKeepsClearance(p, q, options_.clearance_m);
+  // The segment lies in the cells it touches; when each of them is wholly
+  // clear the segment is too, and the exact test is not needed.
+  return in_zone && (all_clear || caster_->SegmentKeepsClearance(p, q, options_.clearance_m));
+}
+
+bool FlightZone::SegmentKeepsClearance(const Eigen::Vector3d& p, const Eigen::Vector3d& q) const {
+  bool all_clear = true;
+  grid_.TraverseSegment(grid_.ToGrid(p), grid_.ToGrid(q), [&](const Eigen::Vector3i& c) {
+    all_clear = grid_.InBounds(c) && clear_[static_cast<size_t>(grid_.Index(c))] != 0;
+    return all_clear;
+  });
+  return all_clear || caster_->SegmentKeepsClearance(p, q, options_.clearance_m);
 }
 
 bool FlightZone::Pull(const std::vector<Eigen::Vector3d>& points,
@@ -283,10 +307,17 @@ Leg FlightZone::PlanLeg(const Eigen::Vector3d& a, const Eigen::Vector3d& b, Sear
     leg.points = {a};
     return leg;
   }
-  const double r = options_.clearance_m;
-  const SegmentPredicate keeps_clearance = [this, r](const Eigen::Vector3d& p,
-                                                     const Eigen::Vector3d& q) {
-    return caster_->SegmentKeepsClearance(p, q, r);
+  // Most legs between nearby views are straight and clear: the segment
+  // first, the search only when it fails.
+  if (SegmentAllowed(a, b)) {
+    leg.outcome = LegOutcome::kFound;
+    leg.points = {a, b};
+    leg.length_m = (b - a).norm();
+    return leg;
+  }
+  const SegmentPredicate keeps_clearance = [this](const Eigen::Vector3d& p,
+                                                  const Eigen::Vector3d& q) {
+    return SegmentKeepsClearance(p, q);
   };
   // The polyline a, centres, b, without repeated points.
   auto polyline = [&](const GridPath& path) {

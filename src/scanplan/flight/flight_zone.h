@@ -136,7 +136,8 @@ class FlightZone {
   // connected this way can reach home (thesis theorem 2.4.1).
   std::optional<Eigen::Vector3i> ReachableCellFor(const Eigen::Vector3d& point) const;
 
-  // A leg from a to b: ReachableCellFor both; A* or Lazy Theta* (the
+  // A leg from a to b: ReachableCellFor both; the straight segment when
+  // SegmentAllowed; else A* or Lazy Theta* (the
   // latter testing SegmentKeepsClearance on its lines of sight) between the
   // two cells; then the polyline a, cell centres, b is string-pulled
   // greedily, every kept segment tested by the exact clearance test and by
@@ -152,10 +153,16 @@ class FlightZone {
   Leg PlanLeg(const Eigen::Vector3d& a, const Eigen::Vector3d& b,
               SearchMethod method = SearchMethod::kLazyThetaStar) const;
 
-  // Whether a leg segment p-q is acceptable: it keeps clearance_m
-  // (exact), and every cell it touches (VoxelGrid::TraverseSegment) is
-  // reachable or holds p or q.
+  // Whether a leg segment p-q is acceptable: it keeps clearance_m, and
+  // every cell it touches (VoxelGrid::TraverseSegment) is reachable or
+  // holds p or q. The clearance is decided on the distance field first: a
+  // segment whose cells are all wholly clear (centre at least clearance_m +
+  // half the cell's diagonal from the mesh) keeps it; otherwise the exact
+  // test (RayCaster::SegmentKeepsClearance) decides. Exact either way.
   bool SegmentAllowed(const Eigen::Vector3d& p, const Eigen::Vector3d& q) const;
+  // Whether p-q keeps clearance_m from the mesh: the distance field, then
+  // the exact test, as SegmentAllowed (without its zone test).
+  bool SegmentKeepsClearance(const Eigen::Vector3d& p, const Eigen::Vector3d& q) const;
 
  private:
   FlightZone() = default;
@@ -169,6 +176,10 @@ class FlightZone {
   FlightZoneOptions options_;
   KnownFreePredicate known_free_;
   VoxelGrid grid_;
+  // The distance field, thresholded: 1 for a safe cell whose centre is at
+  // least clearance_m + half its diagonal from the mesh (every point of it
+  // keeps the clearance), per cell index.
+  std::vector<uint8_t> clear_;
   Eigen::Vector3i home_cell_ = Eigen::Vector3i::Zero();
   int64_t num_safe_cells_ = 0;
   int64_t num_reachable_cells_ = 0;

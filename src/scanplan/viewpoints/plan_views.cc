@@ -4,7 +4,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
 #include <memory>
+#include <tuple>
 #include <numbers>
 #include <unordered_map>
 
@@ -75,6 +77,26 @@ int MergeNearDuplicates(double cell_m, double angle_deg, std::vector<CandidateVi
   const int dropped = static_cast<int>(candidates->size() - kept.size());
   *candidates = std::move(kept);
   return dropped;
+}
+
+// The members of a cluster grouped by the cube of edge `cell_m` their
+// position falls in, cubes in (x, y, z) order, members ascending in each: a
+// cluster's pieces, each at most cell_m * sqrt 3 across.
+std::vector<std::vector<int>> SplitIntoCells(const std::vector<int>& members,
+                                             const std::vector<SurfaceTarget>& targets,
+                                             double cell_m) {
+  std::map<std::tuple<int64_t, int64_t, int64_t>, std::vector<int>> cells;
+  for (const int member : members) {
+    const Eigen::Vector3d& p = targets[member].position;
+    cells[{static_cast<int64_t>(std::floor(p.x() / cell_m)),
+           static_cast<int64_t>(std::floor(p.y() / cell_m)),
+           static_cast<int64_t>(std::floor(p.z() / cell_m))}]
+        .push_back(member);
+  }
+  std::vector<std::vector<int>> out;
+  out.reserve(cells.size());
+  for (auto& [key, cell] : cells) out.push_back(std::move(cell));
+  return out;
 }
 
 std::vector<int> CandidatesPerTarget(const std::vector<CandidateView>& candidates,
@@ -176,6 +198,11 @@ Status PlanViewsOptions::Check() const {
     return InvalidArgumentError(fmt::format(
         "PlanViewsOptions::target_gsd_m_per_px = {} must be > 0 and finite (metres per pixel)",
         target_gsd_m_per_px));
+  }
+  if (!(piece_footprint_fraction > 0.0 && piece_footprint_fraction <= 10.0)) {
+    return InvalidArgumentError(fmt::format(
+        "PlanViewsOptions::piece_footprint_fraction = {} must be in (0, 10]",
+        piece_footprint_fraction));
   }
   if (!(merge_cell_m >= 0.0) || !std::isfinite(merge_cell_m)) {
     return InvalidArgumentError(fmt::format(
@@ -290,24 +317,43 @@ StatusOr<PlanViewsResult> PlanViews(const std::variant<TriangleMesh, PointCloud>
   result.num_noise = clusters.num_noise;
   mark("clustering");
 
-  // ---- 3. Camera cones. The look-at point is the cluster centroid snapped
-  // onto the surface (a curved cluster's centroid lies inside it, where no
-  // line of sight reaches).
+  // ---- 3. Camera cones, one per piece of a cluster no wider than the
+  // photo's footprint allows (a cluster of DBSCAN's MaxPoints can span
+  // hundreds of square metres, which no view near its one look-at sees).
+  // The look-at point is the piece's centroid snapped onto the surface (a
+  // curved piece's centroid lies inside it, where no line of sight reaches).
+  const double piece_m = o.piece_footprint_fraction * std::min(camera.width, camera.height) *
+                         o.target_gsd_m_per_px;
   std::vector<ViewTarget> view_targets;
-  for (const Cluster& cluster : clusters.clusters) {
-    ViewTarget target{.look_at = caster->ClosestPoint(cluster.centroid).point,
-                      .normal = cluster.mean_normal};
-    for (const int member : cluster.members) {
-      AddSample(targets[member].position, targets[member].normal, targets[member].area_m2, false,
-                &target);
-      if (o.hypothesis_weight > 0.0) {
-        for (const Eigen::Vector3d& normal : OrientationHypotheses(targets[member].normal)) {
-          AddSample(targets[member].position, normal, o.hypothesis_weight * targets[member].area_m2,
-                    true, &target);
+  std::vector<int> target_cluster;  // the cluster each view target is a piece of
+  for (size_t c = 0; c < clusters.clusters.size(); ++c) {
+    const Cluster& cluster = clusters.clusters[c];
+    for (const std::vector<int>& piece : SplitIntoCells(cluster.members, targets, piece_m)) {
+      Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
+      Eigen::Vector3d normal = Eigen::Vector3d::Zero();
+      double weight = 0.0;
+      for (const int member : piece) {
+        const double w = std::max(targets[member].area_m2, 1e-12);
+        centroid += w * targets[member].position;
+        normal += w * targets[member].normal;
+        weight += w;
+      }
+      centroid /= weight;
+      normal = normal.norm() > 1e-9 ? Eigen::Vector3d(normal.normalized()) : cluster.mean_normal;
+      ViewTarget target{.look_at = caster->ClosestPoint(centroid).point, .normal = normal};
+      for (const int member : piece) {
+        AddSample(targets[member].position, targets[member].normal, targets[member].area_m2,
+                  false, &target);
+        if (o.hypothesis_weight > 0.0) {
+          for (const Eigen::Vector3d& h : OrientationHypotheses(targets[member].normal)) {
+            AddSample(targets[member].position, h, o.hypothesis_weight * targets[member].area_m2,
+                      true, &target);
+          }
         }
       }
+      view_targets.push_back(std::move(target));
+      target_cluster.push_back(static_cast<int>(c));
     }
-    view_targets.push_back(std::move(target));
   }
   // The cones test the look-at against the same polygon (the targets are
   // already cut to the ROI).
@@ -391,22 +437,30 @@ StatusOr<PlanViewsResult> PlanViews(const std::variant<TriangleMesh, PointCloud>
   // Of the deficient surface, what only the multi-view test flagged.
   classes["deficient_uncovered"] = {{"triangles", result.uncovered.triangles},
                                     {"area_m2", result.uncovered.area_m2}};
+  // Per cluster: its pieces, candidates and views summed.
+  std::vector<int> pieces(clusters.clusters.size(), 0);
+  std::vector<int> cluster_candidates(clusters.clusters.size(), 0);
+  std::vector<int> cluster_views(clusters.clusters.size(), 0);
+  for (size_t t = 0; t < view_targets.size(); ++t) {
+    ++pieces[target_cluster[t]];
+    cluster_candidates[target_cluster[t]] += per_target[t];
+    cluster_views[target_cluster[t]] += selection.views_per_target[t];
+  }
   ordered_json cluster_json = ordered_json::array();
   for (size_t i = 0; i < clusters.clusters.size(); ++i) {
     const Cluster& c = clusters.clusters[i];
-    cluster_json.push_back(
-        {{"id", i},
-         {"centroid", Vec3Json(c.centroid)},
-         {"look_at", Vec3Json(view_targets[i].look_at)},
-         {"normal", Vec3Json(c.mean_normal)},
-         {"area_m2", c.weight},
-         {"points", c.members.size()},
-         {"candidates", per_target[i]},
-         {"views", selection.views_per_target.empty() ? 0 : selection.views_per_target[i]}});
+    cluster_json.push_back({{"id", i},
+                            {"centroid", Vec3Json(c.centroid)},
+                            {"normal", Vec3Json(c.mean_normal)},
+                            {"area_m2", c.weight},
+                            {"points", c.members.size()},
+                            {"pieces", pieces[i]},
+                            {"candidates", cluster_candidates[i]},
+                            {"views", cluster_views[i]}});
   }
   ordered_json unseen = ordered_json::array();
   for (const UnseenTarget& t : selection.unseen_targets) {
-    unseen.push_back({{"cluster", t.target},
+    unseen.push_back({{"cluster", target_cluster[t.target]},
                       {"look_at", Vec3Json(view_targets[t.target].look_at)},
                       {"area_m2", t.area_m2}});
   }
@@ -422,7 +476,7 @@ StatusOr<PlanViewsResult> PlanViews(const std::variant<TriangleMesh, PointCloud>
                           .look_at = v.look_at,
                           .yaw_deg = v.yaw_deg,
                           .gimbal_pitch_deg = v.gimbal_pitch_deg,
-                          .cluster = v.target});
+                          .cluster = target_cluster[v.target]});
   }
   plan.report = {
       {"target", o.target_all                   ? "all"
@@ -432,6 +486,8 @@ StatusOr<PlanViewsResult> PlanViews(const std::variant<TriangleMesh, PointCloud>
       {"distance_m", camera.DistanceForGsd(o.target_gsd_m_per_px)},
       {"surface", classes},
       {"outside_roi", {{"targets", outside_roi_targets}, {"area_m2", result.outside_roi_area_m2}}},
+      {"piece_m", piece_m},
+      {"look_at_pieces", view_targets.size()},
       {"clusters", cluster_json},
       {"noise_points", clusters.num_noise},
       {"candidates", candidates.size()},

@@ -66,6 +66,12 @@ struct PlanViewsOptions {
   // still holds near the look-at. Each in [1, selection.gsd_tolerance],
   // not empty.
   std::vector<double> distance_factors = {1.0, 1.2};
+  // Each cluster is cut into pieces by cubes of this fraction of the
+  // photo's shorter footprint side at the target GSD (4.8 m for 640 x 480
+  // at 2 cm), each piece a look-at with its own cones: a cluster of
+  // DBSCAN's MaxPoints points spans up to hundreds of square metres, and
+  // views round one look-at see only its middle. In (0, 10].
+  double piece_footprint_fraction = 0.5;
   // Candidates nearly repeating an earlier one (camera centres in the same
   // cell of merge_cell_m, viewing directions within merge_angle_deg) are
   // dropped before the selection: overlapping cones of neighbouring
