@@ -68,7 +68,8 @@ class CliExportTest : public ::testing::Test {
     ASSERT_EQ(views.exit_code, 0) << views.err;
     const CliResult plan =
         RunCli("plan --mesh " + d + "/castle.obj --views " + d +
-               "/views.json --roi rect:-40,-50,40,40 --out " + d + "/mission.json");
+               "/views.json --roi rect:-40,-50,40,40 --max-flight-time-s 600 --out " + d +
+               "/mission.json");
     ASSERT_EQ(plan.exit_code, 0) << plan.err;
   }
   static void TearDownTestSuite() {

@@ -92,6 +92,7 @@ class CliViewTest : public ::testing::Test {
         {"seed", 1}}.dump(2);
   }
   static void TearDownTestSuite() {
+    if (std::getenv("KEEP")) return;
     fs::remove_all(*dir_);
     delete dir_;
   }

@@ -13,6 +13,7 @@
 
 #include "cli_parse.h"
 #include "command.h"
+#include "flight_space.h"
 #include "scanplan/geometry/raycaster.h"
 #include "scanplan/io/colmap_model.h"
 #include "scanplan/io/mesh_io.h"
@@ -33,16 +34,13 @@ struct PlanArgs {
   std::string views;
   std::string home;
   std::string roi;
-  std::string free_space;
   std::string points;  // a COLMAP model whose points the flight keeps clear of too
   double point_margin_m = ScanOptions{}.point_margin_m;
   double edge_extension_m = ScanOptions{}.edge_extension_m;
   double point_rise_m = ScanOptions{}.point_rise_m;
+  FlightSpaceArgs space;
   std::string method = "default";
   std::optional<double> clearance_m;  // default: the views file's
-  double resolution_m = FlightZoneOptions{}.resolution_m;
-  std::optional<double> min_height_m;
-  double max_height_m = 120.0;
   double max_flight_time_s = ViewMissionOptions{}.max_flight_time_s;
   double speed_mps = FlightTimeModelOptions{}.cruise_speed_mps;
   int neighbours = MetricGraphOptions{}.neighbours;
@@ -82,8 +80,11 @@ Status Run(const PlanArgs& args) {
             : fmt::format("{}: clearance_m = {} must be > 0 to plan a flight; pass --clearance",
                           args.views, clearance));
   }
-  ASSIGN_OR_RETURN(const TriangleMesh mesh,
-                   ReadMesh(args.mesh, MeshReadOptions{.skip_textures = true}));
+  // The model: a mesh, or a point cloud (its points become obstacles).
+  ASSIGN_OR_RETURN(const auto surface,
+                   ReadMeshOrPointCloud(args.mesh, MeshReadOptions{.skip_textures = true}));
+  const bool is_cloud = std::holds_alternative<PointCloud>(surface);
+  ASSIGN_OR_RETURN(TriangleMesh obstacles, ObstaclesOf(surface, args.space.cloud_margin_m));
   if (!(args.point_margin_m >= 0.0) || !std::isfinite(args.point_margin_m)) {
     return InvalidArgumentError(
         fmt::format("--point-margin = {} must be >= 0 metres", args.point_margin_m));
@@ -96,29 +97,23 @@ Status Run(const PlanArgs& args) {
     return InvalidArgumentError(
         fmt::format("--point-rise = {} must be >= 0 metres", args.point_rise_m));
   }
-  // What the flight keeps the clearance from: the mesh, and with --points
+  // What the flight keeps the clearance from: the model, and with --points
   // each of the model's points grown by the margin (scan_loop.h).
-  std::unique_ptr<RayCaster> caster;
-  if (args.points.empty()) {
-    ASSIGN_OR_RETURN(caster, RayCaster::Build(mesh));
-  } else {
+  if (!args.points.empty()) {
     StatusOr<ColmapModel> model = ReadColmapModel(args.points);
     if (!model.ok()) return model.status().WithContext("--points");
-    ASSIGN_OR_RETURN(
-        caster, RayCaster::Build(ScanPlanningObstacles(mesh, *model,
-                                                       {.point_margin_m = args.point_margin_m,
-                                                        .edge_extension_m = args.edge_extension_m,
-                                                        .rise_m = args.point_rise_m})));
+    obstacles = ScanPlanningObstacles(obstacles, *model,
+                                      {.point_margin_m = args.point_margin_m,
+                                       .edge_extension_m = args.edge_extension_m,
+                                       .rise_m = args.point_rise_m});
   }
-  const Eigen::AlignedBox3d box = mesh.BoundingBox();
+  ASSIGN_OR_RETURN(const std::unique_ptr<FlightSpace> space,
+                   MakeFlightSpace(obstacles, roi, clearance, args.space));
 
   ViewMissionOptions options;
   options.method = args.method == "thesis" ? FlightPlanMethod::kThesis : FlightPlanMethod::kDefault;
-  options.zone.clearance_m = clearance;
-  options.zone.resolution_m = args.resolution_m;
-  options.region = FlightRegion{.roi = roi,
-                                .z_min_m = args.min_height_m.value_or(box.min().z()),
-                                .z_max_m = args.max_height_m};
+  options.zone = space->zone_options;
+  options.region = space->region;
   options.graph.neighbours = args.neighbours;
   options.tour.time_limit_s = args.tour_time_limit_s;
   options.tour.max_rounds = args.tour_rounds;
@@ -126,17 +121,11 @@ Status Run(const PlanArgs& args) {
   options.flight_time.cruise_speed_mps = args.speed_mps;
   options.max_flight_time_s = args.max_flight_time_s;
   RETURN_IF_ERROR(options.Check());
-
-  std::optional<FreeSpace> free_space;
-  KnownFreePredicate known_free;
-  if (!args.free_space.empty()) {
-    ASSIGN_OR_RETURN(FreeSpace read, ReadFreeSpace(args.free_space));
-    free_space = std::move(read);
-    known_free = [&free_space](const Eigen::Vector3d& p) { return free_space->IsKnownFree(p); };
-  }
+  const RayCaster& caster = *space->caster;
+  const KnownFreePredicate& known_free = space->known_free;
 
   ASSIGN_OR_RETURN(ViewMissionResult result,
-                   PlanViewMission(*caster, plan, home, options, known_free));
+                   PlanViewMission(caster, plan, home, options, known_free));
   Mission& mission = result.mission;
   // Timings go to the summary line only: the mission file must be the same,
   // byte for byte, for the same inputs.
@@ -150,6 +139,9 @@ Status Run(const PlanArgs& args) {
       {"generator", "scanplan plan"},
       {"views_file", args.views},
       {"mesh", args.mesh},
+      {"model_is_point_cloud", is_cloud},
+      {"cloud_margin_m",
+       is_cloud ? ordered_json(args.space.cloud_margin_m) : ordered_json(nullptr)},
       {"method", args.method},
       {"clearance_m", clearance},
       {"points", args.points.empty() ? ordered_json(nullptr) : ordered_json(args.points)},
@@ -159,7 +151,7 @@ Status Run(const PlanArgs& args) {
        args.points.empty() ? ordered_json(nullptr) : ordered_json(args.edge_extension_m)},
       {"point_rise_m",
        args.points.empty() ? ordered_json(nullptr) : ordered_json(args.point_rise_m)},
-      {"resolution_m", args.resolution_m},
+      {"resolution_m", args.space.resolution_m},
       {"max_flight_time_s", args.max_flight_time_s},
       {"summary",
        {{"views", result.num_views},
@@ -209,7 +201,9 @@ Command RegisterPlan(CLI::App& app) {
       "Plan the flights through the chosen views: flight zone, safe legs, tour, battery split "
       "(thesis 2.4)");
   auto args = std::make_shared<PlanArgs>();
-  sub->add_option("--mesh", args->mesh, "The model the flight must keep clear of (ENU metres)")
+  sub->add_option("--mesh", args->mesh,
+                  "The model the flight must keep clear of (ENU metres): a mesh, or a point cloud "
+                  "(PLY without faces; its points are kept --cloud-margin farther)")
       ->required();
   sub->add_option("--views", args->views, "views.json from scanplan views")->required();
   sub->add_option("--home", args->home, "Take-off point x,y,z (default: the views file's)");
@@ -217,14 +211,7 @@ Command RegisterPlan(CLI::App& app) {
       ->required();
   sub->add_option("--clearance", args->clearance_m,
                   "Least distance from the model, m (default: the views file's)");
-  sub->add_option("--resolution", args->resolution_m, "Flight-zone cell size, m")
-      ->capture_default_str();
-  sub->add_option("--min-height", args->min_height_m,
-                  "Lowest flight height (ENU z), m (default: the model's lowest point)");
-  sub->add_option("--max-height", args->max_height_m, "Highest flight height (ENU z), m")
-      ->capture_default_str();
-  sub->add_option("--free-space", args->free_space,
-                  "free_space.ply from scanplan recon: fly only where the photos saw through");
+  AddFlightSpaceOptions(*sub, args->space);
   sub->add_option("--points", args->points,
                   "COLMAP model (the preview's sparse points): the flight also keeps the clearance "
                   "plus --point-margin from each point");

@@ -20,6 +20,7 @@
 
 #include "cli_parse.h"
 #include "command.h"
+#include "flight_space.h"
 #include "scanplan/analysis/deficiency.h"
 #include "scanplan/io/colmap_model.h"
 #include "scanplan/io/file_util.h"
@@ -49,7 +50,6 @@ struct ViewsArgs {
   int sphere_points = CameraConeOptions{}.num_sphere_points;
   int max_samples = ViewSelectionOptions{}.max_samples_per_target;
   double min_gain = ViewSelectionOptions{}.min_gain_footprint_fraction;
-  std::optional<double> min_height_m;
   std::string gimbal_range;  // MIN,MAX degrees
   double hypothesis_weight = PlanViewsOptions{}.hypothesis_weight;
   double epsilon_m = DbscanOptions{}.epsilon_m;
@@ -57,6 +57,10 @@ struct ViewsArgs {
   int max_points = DbscanOptions{}.max_points;
   double max_angle_deg = DbscanOptions{}.max_angle_deg;
   uint64_t seed = 1;
+  // Where the drone may fly (plan's --roi); with --home the views are only
+  // those the flight zone there reaches.
+  std::string flight_roi;
+  FlightSpaceArgs space;
   std::string out;
 };
 
@@ -101,14 +105,19 @@ Status Run(const ViewsArgs& args) {
   if (!args.gimbal_range.empty()) {
     ASSIGN_OR_RETURN(gimbal, ParseRange(args.gimbal_range, "--gimbal-range"));
   }
-  if (args.min_height_m && !std::isfinite(*args.min_height_m)) {
+  if (args.space.min_height_m && !std::isfinite(*args.space.min_height_m)) {
     return InvalidArgumentError(
-        fmt::format("--min-height = {} must be a finite height, metres", *args.min_height_m));
+        fmt::format("--min-height = {} must be a finite height, metres", *args.space.min_height_m));
+  }
+  Polygon2d flight_roi;
+  if (!args.flight_roi.empty()) {
+    ASSIGN_OR_RETURN(flight_roi, ParseRoi(args.flight_roi, "--flight-roi"));
   }
   PlanViewsOptions options{
       .target_gsd_m_per_px = args.gsd_m_per_px,
       .target_all = target_all,
       .roi = roi,
+      .view_region = flight_roi,
       .home = home,
       .wide_angle_deg = args.wide_angle_deg,
       .hypothesis_weight = args.hypothesis_weight,
@@ -121,7 +130,7 @@ Status Run(const ViewsArgs& args) {
       .cones = {.practical_angle_deg = args.practical_angle_deg,
                 .num_sphere_points = args.sphere_points,
                 .clearance_m = args.clearance_m,
-                .min_height_m = args.min_height_m.value_or(CameraConeOptions{}.min_height_m),
+                .min_height_m = args.space.min_height_m.value_or(CameraConeOptions{}.min_height_m),
                 .min_gimbal_pitch_deg = gimbal.first,
                 .max_gimbal_pitch_deg = gimbal.second},
       .selection = {.method = args.method == "thesis" ? ViewSelectionMethod::kThesis
@@ -149,7 +158,32 @@ Status Run(const ViewsArgs& args) {
           {.camera = *model->FindCamera(image.camera_id), .cam_from_world = image.cam_from_world});
     }
   }
-  ASSIGN_OR_RETURN(PlanViewsResult result, PlanViews(surface, observed, *camera, options));
+  // With a take-off point, only the positions the flight zone reaches
+  // (plan's zone: the same region, heights, clearance and free space).
+  std::unique_ptr<FlightSpace> space;
+  std::optional<FlightZone> zone;
+  CandidatePredicate flyable;
+  if (home) {
+    if (flight_roi.vertices.empty() && roi.vertices.empty()) {
+      return InvalidArgumentError(
+          "--home needs --roi or --flight-roi: the flight zone the views must lie in is built "
+          "over it");
+    }
+    // By default the scan loop's region: the ROI and home, grown by two
+    // clearances and 5 m.
+    const Polygon2d region = !flight_roi.vertices.empty()
+                                 ? flight_roi
+                                 : FlightRegionAround(roi, *home, 2.0 * args.clearance_m + 5.0);
+    options.view_region = region;
+    ASSIGN_OR_RETURN(const TriangleMesh obstacles, ObstaclesOf(surface, args.space.cloud_margin_m));
+    ASSIGN_OR_RETURN(space, MakeFlightSpace(obstacles, region, args.clearance_m, args.space));
+    StatusOr<FlightZone> built = FlightZone::Build(*space->caster, space->region, *home,
+                                                   space->zone_options, space->known_free);
+    if (!built.ok()) return built.status().WithContext("views: the flight zone (--home)");
+    zone.emplace(std::move(built).value());
+    flyable = [&zone](const Eigen::Vector3d& p) { return zone->ReachableCellFor(p).has_value(); };
+  }
+  ASSIGN_OR_RETURN(PlanViewsResult result, PlanViews(surface, observed, *camera, options, flyable));
 
   // views.json: the mesh first, then the planning report. No timings in it:
   // the same inputs give the same file.
@@ -210,7 +244,9 @@ Command RegisterViews(CLI::App& app) {
                   "COLMAP model of the photos taken so far (textureless test; its camera is the "
                   "default --camera)");
   sub->add_option("--roi", args->roi, "Region of interest: x1,y1;x2,y2;... | rect:... | @file");
-  sub->add_option("--home", args->home, "Take-off point x,y,z (kept for flight planning)");
+  sub->add_option("--home", args->home,
+                  "Take-off point x,y,z: the views are only those a flight from there reaches "
+                  "(plan's flight zone), and it is kept for plan");
   sub->add_option("--camera", args->camera, "Camera MODEL,W,H,params or a preset");
   sub->add_option("--gsd", args->gsd_m_per_px, "Target ground sample distance, metres per pixel")
       ->required();
@@ -250,9 +286,11 @@ Command RegisterViews(CLI::App& app) {
                   "The least a view must add, as a fraction of one photo's footprint per 3 s "
                   "of flight (hover and photo); travel counts too")
       ->capture_default_str();
-  sub->add_option("--min-height", args->min_height_m,
-                  "Lowest allowed view height (ENU z), m, as plan's --min-height (default: no "
-                  "limit beyond the clearance)");
+  sub->add_option("--flight-roi", args->flight_roi,
+                  "Where the drone may fly (plan's --roi; default with --home: the ROI and home "
+                  "grown by two clearances and 5 m, as scan flies): views lie there, and with "
+                  "--home only where the flight zone reaches");
+  AddFlightSpaceOptions(*sub, args->space);
   sub->add_option("--gimbal-range", args->gimbal_range,
                   "The gimbal's pitch range MIN,MAX, degrees from the horizon (-90 = nadir; "
                   "default -90,30); views that would need more are not offered")

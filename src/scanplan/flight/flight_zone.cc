@@ -51,6 +51,14 @@ std::optional<Eigen::Vector3i> FirstConnectingCell(const VoxelGrid& grid,
 
 }  // namespace
 
+Polygon2d FlightRegionAround(const Polygon2d& roi, const Eigen::Vector3d& home, double margin_m) {
+  Eigen::AlignedBox2d box;
+  for (const Eigen::Vector2d& v : roi.vertices) box.extend(v);
+  box.extend(home.head<2>());
+  return Polygon2d::Rectangle(box.min().x() - margin_m, box.min().y() - margin_m,
+                              box.max().x() + margin_m, box.max().y() + margin_m);
+}
+
 Status FlightZoneOptions::Check() const {
   if (!(std::isfinite(clearance_m) && clearance_m > 0)) {
     return InvalidArgumentError(fmt::format(

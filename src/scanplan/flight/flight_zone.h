@@ -62,6 +62,12 @@ struct FlightRegion {
   double z_max_m = 100.0;
 };
 
+// The flight region of a scan: the ROI's bounding rectangle grown to hold
+// the take-off point, then by margin_m on every side (legs round a scene's
+// edge, views of the outer faces of walls near the ROI's edge, which are
+// seen from outside it). margin_m >= 0.
+Polygon2d FlightRegionAround(const Polygon2d& roi, const Eigen::Vector3d& home, double margin_m);
+
 // "Is this world point known to be free space?", e.g. recon's
 // KnownFreeSpace::IsKnownFree. Called from several OpenMP threads at once:
 // it must be thread-safe and deterministic.

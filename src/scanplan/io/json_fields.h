@@ -24,6 +24,7 @@ namespace scanplan {
 // status() is "<source>: <path> <what is wrong>" (INVALID_ARGUMENT).
 class FieldReader {
  public:
+  // `source` (the file, for messages) is copied: callers pass temporaries.
   FieldReader(const nlohmann::ordered_json& object, std::string path, std::string_view source)
       : object_(object), path_(std::move(path)), source_(source) {
     if (!object_.is_object()) Fail(path_, "must be an object");
@@ -108,7 +109,7 @@ class FieldReader {
  private:
   const nlohmann::ordered_json& object_;
   std::string path_;
-  std::string_view source_;
+  std::string source_;
   Status status_;
 };
 

@@ -213,16 +213,6 @@ Eigen::Vector3d ScanHover(const ScanOptions& options) {
 // How far the flight region reaches past the ROI: two clearances and 5 m.
 double FlightMargin(const ScanOptions& options) { return 2.0 * options.clearance_m + 5.0; }
 
-// The flight region: the ROI's bounding rectangle grown to hold home, plus a
-// margin for legs around the scene's edge.
-Polygon2d FlightRoi(const Polygon2d& roi, const Eigen::Vector3d& home, double margin_m) {
-  Eigen::AlignedBox2d box;
-  for (const Eigen::Vector2d& v : roi.vertices) box.extend(v);
-  box.extend(home.head<2>());
-  return Polygon2d::Rectangle(box.min().x() - margin_m, box.min().y() - margin_m,
-                              box.max().x() + margin_m, box.max().y() + margin_m);
-}
-
 }  // namespace
 
 fs::path ScanIterationDir(const fs::path& work, int iteration) {
@@ -321,7 +311,7 @@ CoverageOptions ScanCoverageOptions(const ScanOptions& options) {
 StatusOr<FlightZone> ScanTruthZone(const ScanOptions& options, const TriangleMesh& scene,
                                    const RayCaster& caster) {
   const Eigen::Vector3d hover = ScanHover(options);
-  const FlightRegion region{.roi = FlightRoi(options.roi, hover, FlightMargin(options)),
+  const FlightRegion region{.roi = FlightRegionAround(options.roi, hover, FlightMargin(options)),
                             .z_min_m = std::min(scene.BoundingBox().min().z(), options.home.z()),
                             .z_max_m = kFlightCeilingM};
   return FlightZone::Build(caster, region, hover,
@@ -720,7 +710,7 @@ StatusOr<std::unique_ptr<ScanRun::PlanningSpace>> ScanRun::BuildPlanningSpace(in
   ASSIGN_OR_RETURN(space->caster, RayCaster::Build(obstacles));
   mark("bvh");
   space->region = FlightRegion{
-      .roi = FlightRoi(options_.roi, hover_, FlightMargin(options_)),
+      .roi = FlightRegionAround(options_.roi, hover_, FlightMargin(options_)),
       // Planning knows only the preview, not the ground truth.
       .z_min_m = std::min(space->preview.BoundingBox().min().z(), options_.home.z()),
       // No flight needs to climb past the survey's altitude

@@ -6,8 +6,8 @@
 #include <cmath>
 #include <map>
 #include <memory>
-#include <tuple>
 #include <numbers>
+#include <tuple>
 #include <unordered_map>
 
 #include "scanplan/analysis/targets.h"
@@ -200,9 +200,9 @@ Status PlanViewsOptions::Check() const {
         target_gsd_m_per_px));
   }
   if (!(piece_footprint_fraction > 0.0 && piece_footprint_fraction <= 10.0)) {
-    return InvalidArgumentError(fmt::format(
-        "PlanViewsOptions::piece_footprint_fraction = {} must be in (0, 10]",
-        piece_footprint_fraction));
+    return InvalidArgumentError(
+        fmt::format("PlanViewsOptions::piece_footprint_fraction = {} must be in (0, 10]",
+                    piece_footprint_fraction));
   }
   if (!(merge_cell_m >= 0.0) || !std::isfinite(merge_cell_m)) {
     return InvalidArgumentError(fmt::format(
@@ -322,8 +322,8 @@ StatusOr<PlanViewsResult> PlanViews(const std::variant<TriangleMesh, PointCloud>
   // hundreds of square metres, which no view near its one look-at sees).
   // The look-at point is the piece's centroid snapped onto the surface (a
   // curved piece's centroid lies inside it, where no line of sight reaches).
-  const double piece_m = o.piece_footprint_fraction * std::min(camera.width, camera.height) *
-                         o.target_gsd_m_per_px;
+  const double piece_m =
+      o.piece_footprint_fraction * std::min(camera.width, camera.height) * o.target_gsd_m_per_px;
   std::vector<ViewTarget> view_targets;
   std::vector<int> target_cluster;  // the cluster each view target is a piece of
   for (size_t c = 0; c < clusters.clusters.size(); ++c) {
@@ -342,8 +342,8 @@ StatusOr<PlanViewsResult> PlanViews(const std::variant<TriangleMesh, PointCloud>
       normal = normal.norm() > 1e-9 ? Eigen::Vector3d(normal.normalized()) : cluster.mean_normal;
       ViewTarget target{.look_at = caster->ClosestPoint(centroid).point, .normal = normal};
       for (const int member : piece) {
-        AddSample(targets[member].position, targets[member].normal, targets[member].area_m2,
-                  false, &target);
+        AddSample(targets[member].position, targets[member].normal, targets[member].area_m2, false,
+                  &target);
         if (o.hypothesis_weight > 0.0) {
           for (const Eigen::Vector3d& h : OrientationHypotheses(targets[member].normal)) {
             AddSample(targets[member].position, h, o.hypothesis_weight * targets[member].area_m2,
@@ -451,6 +451,7 @@ StatusOr<PlanViewsResult> PlanViews(const std::variant<TriangleMesh, PointCloud>
     const Cluster& c = clusters.clusters[i];
     cluster_json.push_back({{"id", i},
                             {"centroid", Vec3Json(c.centroid)},
+                            {"look_at", Vec3Json(caster->ClosestPoint(c.centroid).point)},
                             {"normal", Vec3Json(c.mean_normal)},
                             {"area_m2", c.weight},
                             {"points", c.members.size()},
