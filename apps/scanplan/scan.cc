@@ -48,6 +48,7 @@ struct ScanArgs {
   int max_features = ReconOptions{}.max_num_features;
   bool colmap_matcher = false;
   bool no_baseline = false;
+  bool baseline_recon = false;
   bool no_baseline_recon = false;
   int free_space_closing = RayFreeSpaceOptions{}.closing_cells;
   int free_space_erosion = ScanOptions{}.free_space.erosion_cells;
@@ -123,7 +124,7 @@ Status Run(const ScanArgs& args) {
   options.recon.max_num_features = args.max_features;
   options.recon.guided_matching = !args.colmap_matcher;
   options.baseline_qgc = !args.no_baseline;
-  options.baseline_recon = !args.no_baseline_recon;
+  options.baseline_recon = args.baseline_recon && !args.no_baseline_recon;
   options.free_space.closing_cells = args.free_space_closing;
   options.free_space.erosion_cells = args.free_space_erosion;
   options.compare_thesis = args.compare_thesis;
@@ -264,10 +265,13 @@ Command RegisterScan(CLI::App& app) {
   sub->add_flag("--compare-thesis", args->compare_thesis,
                 "Also run the loop with the thesis's choices from the same survey (in OUT/thesis)");
   sub->add_flag("--no-baseline", args->no_baseline,
-                "Skip the QGroundControl-like baseline (survey + structure scan, as many photos)");
+                "Skip the baselines (the QGroundControl-like survey + structure scan with as many "
+                "photos, and the strong double grid + obliques + rings swept in density)");
+  sub->add_flag("--baseline-recon", args->baseline_recon,
+                "Also reconstruct the QGroundControl-like baseline with COLMAP (its accuracy and "
+                "completeness; as long again as the loop's reconstructions)");
   sub->add_flag("--no-baseline-recon", args->no_baseline_recon,
-                "Fly the baseline and measure its coverage, but do not reconstruct it (no "
-                "accuracy or completeness for it; the castle's takes over an hour on 2 cores)");
+                "Do not reconstruct the baseline (the default; kept for scripts)");
   sub->add_option("--seed", args->seed, "Seed of the scene and the planners")
       ->capture_default_str();
   sub->add_option("--out", args->out, "Work folder (resumed when it exists)")

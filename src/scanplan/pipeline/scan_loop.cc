@@ -603,6 +603,9 @@ class ScanRun {
                                  int new_photos, bool reconstructed = true);
   // The QGroundControl-like capture with as many photos (baseline_qgc/).
   Status BaselineQgc();
+  // The strong baseline's sweep (baseline_pro/sweep.json;
+  // ScanResult::baseline_pro_sweep).
+  Status BaselinePro();
   // Its coverage with 1-4 times `budget` ring photos, from the planned poses
   // (dir/sweep.json; ScanResult::baseline_qgc_sweep).
   Status BaselineQgcSweep(const fs::path& dir, const ColmapModel& survey_poses, int budget,
@@ -1133,11 +1136,17 @@ StatusOr<ScanResult> ScanRun::Run() {
     }
   }
   if (options_.baseline_qgc) {
-    // The baseline is a comparison: its failure is reported, not the loop's.
+    // The baselines are comparisons: their failure is reported, not the
+    // loop's.
     if (Status status = BaselineQgc(); !status.ok()) {
       if (status.code() == StatusCode::kCancelled) return status;
       LogWarning("scan: the QGroundControl-like baseline failed: {}", status.ToString());
       result_.baseline_error = status.ToString();
+    }
+    if (Status status = BaselinePro(); !status.ok()) {
+      if (status.code() == StatusCode::kCancelled) return status;
+      LogWarning("scan: the strong baseline failed: {}", status.ToString());
+      result_.baseline_pro_error = status.ToString();
     }
   }
   return result_;
@@ -1232,6 +1241,134 @@ Status ScanRun::BaselineQgc() {
       ScanIteration report,
       Report(-1, dir, poses, static_cast<int>(ring_poses.images.size()), reconstructed));
   result_.baseline_qgc = std::move(report);
+  return OkStatus();
+}
+
+Status ScanRun::BaselinePro() {
+  const fs::path dir = work_ / "baseline_pro";
+  const fs::path path = dir / "sweep.json";
+  const ScanIteration& loop = result_.per_iteration.back();
+  if (result_.per_iteration.size() < 2) return OkStatus();  // nothing planned to compare
+  double loop_time_s = 0.0;
+  for (const ScanIteration& it : result_.per_iteration) loop_time_s += it.time_s;
+  // A sweep made for another state of the loop (it ran further since) is
+  // measured again.
+  bool fresh = fs::exists(path);
+  if (fresh) {
+    ASSIGN_OR_RETURN(const ordered_json old, ReadJson(path, "strong baseline sweep"));
+    fresh = old.is_object() && old.contains("loop_photos") &&
+            old.at("loop_photos") == loop.total_photos;
+  }
+  if (!fresh) {
+    // What a professional draws on the map from the survey: the structure's
+    // footprint and its top.
+    ASSIGN_OR_RETURN(const TriangleMesh preview, ReadMesh(Dir(0) / "recon" / "preview_mesh.ply",
+                                                          MeshReadOptions{.skip_textures = true}));
+    const double ground = options_.home.z();
+    ASSIGN_OR_RETURN(const Polygon2d footprint,
+                     StructureFootprint(preview, options_.roi, ground, 1.0));
+    double top = ground;
+    for (const Eigen::Vector3d& p : preview.positions) {
+      if (Contains(footprint, p.head<2>()) || Contains(options_.roi, p.head<2>())) {
+        top = std::max(top, p.z());
+      }
+    }
+    const double distance = options_.camera.DistanceForGsd(options_.target_gsd_m_per_px);
+    // The grid at the GSD's distance over the top (the roofs get the GSD),
+    // never below the survey's altitude floor.
+    const double altitude = std::max(top - ground + distance, options_.survey.min_altitude_m);
+    ASSIGN_OR_RETURN(
+        const Mission base_rings,
+        PlanStructureScan(
+            footprint, options_.camera, hover_,
+            StructureScanOptions{.gsd_m_per_px = options_.target_gsd_m_per_px,
+                                 .bottom_height_m = hover_.z(),
+                                 .top_height_m = std::clamp(top, hover_.z(), ground + altitude),
+                                 .transit_height_m = ground + altitude}));
+    const int base_ring_photos = static_cast<int>(base_rings.NumCaptures());
+    const CoverageOptions coverage_options = ScanCoverageOptions(options_);
+    ASSIGN_OR_RETURN(const FlightTimeModel time_model, FlightTimeModel::Create());
+    ordered_json points = ordered_json::array();
+    for (const double density : {1.0, 1.25, 1.5, 2.0, 2.5, 3.0, 4.0}) {
+      SurveyOptions grid = options_.survey;
+      grid.altitude_m = altitude;
+      grid.gsd_m_per_px.reset();
+      grid.ground_height_m = ground;
+      grid.front_overlap = 1.0 - (1.0 - 0.7) / density;
+      grid.side_overlap = 1.0 - (1.0 - 0.6) / density;
+      grid.oblique = true;
+      grid.orbit = false;
+      ASSIGN_OR_RETURN(Mission mission, PlanSurvey(options_.roi, options_.camera, hover_, grid));
+      ASSIGN_OR_RETURN(
+          const Mission rings,
+          PlanStructureScan(footprint, options_.camera, hover_,
+                            StructureScanOptions{
+                                .gsd_m_per_px = options_.target_gsd_m_per_px,
+                                .bottom_height_m = hover_.z(),
+                                .top_height_m = std::clamp(top, hover_.z(), ground + altitude),
+                                .target_photos = std::max(
+                                    1, static_cast<int>(std::lround(density * base_ring_photos))),
+                                .transit_height_m = ground + altitude}));
+      for (const Flight& flight : rings.flights) mission.flights.push_back(flight);
+      mission.takeoff_in_enu = options_.home;
+      ASSIGN_OR_RETURN(const std::vector<CoverageView> views,
+                       CoverageViewsFromMission(mission, options_.camera));
+      ASSIGN_OR_RETURN(const CandidatePositionTest reachable, Reachable());
+      ASSIGN_OR_RETURN(const CoverageResult coverage,
+                       ComputeCoverage(truth_in_roi_, renderer_.ray_caster(), views,
+                                       coverage_options, reachable));
+      ASSIGN_OR_RETURN(const FlightCheckResult check,
+                       CheckFlight(mission, renderer_.ray_caster(),
+                                   FlightCheckOptions{.drone_radius_m = 0.5, .margin_m = 0.5}));
+      const MissionTime time = EstimateMissionTime(mission, time_model);
+      points.push_back({{"density", density},
+                        {"front_overlap", grid.front_overlap},
+                        {"side_overlap", grid.side_overlap},
+                        {"photos", views.size()},
+                        {"flights", mission.flights.size()},
+                        {"time_s", time.total_s},
+                        {"covered_of_coverable", coverage.covered_of_coverable},
+                        {"min_clearance_m", check.min_clearance_m}});
+      LogInfo("scan: strong baseline at density {:g}: {} photos, {:.1f} min, {:.1f} % covered",
+              density, views.size(), time.total_s / 60.0, 100.0 * coverage.covered_of_coverable);
+      if (coverage.covered_of_coverable >= loop.covered_of_coverable ||
+          static_cast<int>(views.size()) > 4 * loop.total_photos) {
+        break;
+      }
+    }
+    const ordered_json json = {
+        {"what",
+         "a nadir grid and four 45 degree oblique passes at the target GSD's distance over the "
+         "structure's top, and structure-scan rings at that distance from its footprint, the "
+         "same camera; the overlaps' gaps divided by the density and the rings' photos times it, "
+         "until it covers as much as the loop or takes 4 times its photos; coverage of its "
+         "planned poses (not flown, not reconstructed)"},
+        {"grid_altitude_m", altitude},
+        {"loop_photos", loop.total_photos},
+        {"loop_time_s", loop_time_s},
+        {"loop_covered_of_coverable", loop.covered_of_coverable},
+        {"points", points}};
+    RETURN_IF_ERROR(WriteFileAtomically(path, json.dump(2) + "\n"));
+  }
+  ASSIGN_OR_RETURN(const ordered_json json, ReadJson(path, "strong baseline sweep"));
+  if (!json.is_object() || !json.contains("points") || !json.at("points").is_array()) {
+    return DataLossError(
+        fmt::format("{}: must be an object with a \"points\" array; delete it to measure again",
+                    path.string()));
+  }
+  result_.baseline_pro_sweep.clear();
+  const ordered_json& points = json.at("points");
+  for (size_t i = 0; i < points.size(); ++i) {
+    FieldReader reader(points[i], fmt::format("points[{}]", i), path.string());
+    ScanResult::ProPoint point{.density = reader.Number("density"),
+                               .photos = reader.Int("photos", -1),
+                               .flights = reader.Int("flights", -1),
+                               .time_s = reader.Number("time_s"),
+                               .covered_of_coverable = reader.Number("covered_of_coverable"),
+                               .min_clearance_m = reader.Number("min_clearance_m")};
+    RETURN_IF_ERROR(reader.status());
+    result_.baseline_pro_sweep.push_back(point);
+  }
   return OkStatus();
 }
 

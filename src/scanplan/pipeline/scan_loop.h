@@ -161,10 +161,10 @@ struct ScanOptions {
   // baseline_qgc/, and measure it the same way.
   bool baseline_qgc = false;
   // And reconstruct it (its accuracy and completeness in the report). Off:
-  // its coverage, photos and flights only, from its photos' true poses; the
-  // castle's 3,079 baseline photos took over an hour of COLMAP here. A
+  // its coverage, photos and flights only, from its photos' true poses
+  // (COLMAP of as many photos again as the loop's doubles a run's time). A
   // reconstruction already in baseline_qgc/ is reported either way.
-  bool baseline_recon = true;
+  bool baseline_recon = false;
   // After the loop, run it again with method "thesis" from the same survey
   // (thesis/, its own work folder; the survey's iteration copied in).
   bool compare_thesis = false;
@@ -255,6 +255,24 @@ struct ScanResult {
     double min_clearance_m = 0.0;  // rings' least distance from the ground truth
   };
   std::vector<BaselinePoint> baseline_qgc_sweep;
+  // The strong baseline: what a professional flies without scanplan at the
+  // target GSD, the same camera (baseline_pro/sweep.json): a nadir grid and
+  // four 45 degree oblique passes at the target GSD's distance over the
+  // structure's top (DJI Smart Oblique, Pix4D's double grid), and the
+  // structure-scan rings at that distance from its footprint, swept in
+  // density until it covers as much as the loop or takes 4 times the
+  // loop's photos. Measured on its planned poses (the simulator flies a
+  // waypoint's pose exactly): no rendering, no reconstruction.
+  struct ProPoint {
+    double density = 1.0;  // overlaps' gaps divided by this; ring photos times it
+    int photos = 0;
+    int flights = 0;
+    double time_s = 0.0;  // the flight-time estimate of all its flights
+    double covered_of_coverable = 0.0;
+    double min_clearance_m = 0.0;  // least distance of its flights from the ground truth
+  };
+  std::vector<ProPoint> baseline_pro_sweep;
+  std::string baseline_pro_error;  // why it failed, when it did
   // The thesis method's loop from the same survey, when compared.
   struct Comparison {
     int iterations = 0;

@@ -131,6 +131,56 @@ std::string MaterialTable(std::vector<MaterialCoverage> rows, int iteration,
 
 }  // namespace
 
+// The strong baseline's sweep and what it says against the loop, at equal
+// coverage (photos and flight minutes, the survey's included for the loop).
+std::string StrongBaselineSection(const ScanResult& result) {
+  if (result.baseline_pro_sweep.empty()) return "";
+  const ScanIteration& loop = result.per_iteration.back();
+  double loop_time_s = 0.0;
+  for (const ScanIteration& it : result.per_iteration) loop_time_s += it.time_s;
+  std::string md =
+      "## Against a strong baseline\n\n"
+      "What a professional flies without scanplan at the target GSD with the same camera: a "
+      "nadir grid and four 45 degree oblique passes at the GSD's distance over the structure's "
+      "top (DJI Smart Oblique, Pix4D's double grid), and structure-scan rings at that distance "
+      "from its footprint (both drawn from the survey's model), swept in density until it "
+      "covers as much as the loop or takes 4 times the loop's photos. Measured on its planned "
+      "poses, as the sweep above.\n\n"
+      "| density | photos | flights | time (min) | covered % | min clearance (m) |\n"
+      "|---:|---:|---:|---:|---:|---:|\n";
+  const ScanResult::ProPoint* enough = nullptr;
+  for (const ScanResult::ProPoint& p : result.baseline_pro_sweep) {
+    md += fmt::format("| {:g} | {} | {} | {:.1f} | {} | {:.2f} |\n", p.density, p.photos, p.flights,
+                      p.time_s / 60.0, Percent(p.covered_of_coverable), p.min_clearance_m);
+    if (enough == nullptr && p.covered_of_coverable >= loop.covered_of_coverable) enough = &p;
+  }
+  md += fmt::format("| **scanplan** | **{}** | | **{:.1f}** | **{}** | |\n\n", loop.total_photos,
+                    loop_time_s / 60.0, Percent(loop.covered_of_coverable));
+  if (enough == nullptr) {
+    const ScanResult::ProPoint& last = result.baseline_pro_sweep.back();
+    md += fmt::format(
+        "With {} photos and {:.1f} minutes (its densest) it covers {} %, less than the loop's {} "
+        "% with {} photos and {:.1f} minutes.\n\n",
+        last.photos, last.time_s / 60.0, Percent(last.covered_of_coverable),
+        Percent(loop.covered_of_coverable), loop.total_photos, loop_time_s / 60.0);
+  } else {
+    const bool fewer_photos = enough->photos < loop.total_photos;
+    const bool less_time = enough->time_s < loop_time_s;
+    md += fmt::format(
+        "It reaches the loop's {} % with {} photos and {:.1f} minutes: {:.1f} times the loop's "
+        "photos and {:.1f} times its flight time.{}\n\n",
+        Percent(loop.covered_of_coverable), enough->photos, enough->time_s / 60.0,
+        static_cast<double>(enough->photos) / loop.total_photos, enough->time_s / loop_time_s,
+        fewer_photos || less_time
+            ? fmt::format(" **The strong baseline needs {} than the loop for the same coverage.**",
+                          fewer_photos && less_time ? "fewer photos and less flight time"
+                          : fewer_photos            ? "fewer photos"
+                                                    : "less flight time")
+            : "");
+  }
+  return md;
+}
+
 Status WriteScanReport(const ScanOptions& options, const ScanResult& result, const fs::path& work,
                        const Renderer& renderer) {
   if (result.per_iteration.empty()) {
@@ -408,8 +458,10 @@ Status WriteScanReport(const ScanOptions& options, const ScanResult& result, con
           result.baseline_qgc->min_clearance_m);
     }
   }
+  md += StrongBaselineSection(result);
   for (const auto& [what, error] : {std::pair<std::string, std::string>{
                                         "The QGroundControl-like baseline", result.baseline_error},
+                                    {"The strong baseline", result.baseline_pro_error},
                                     {"The thesis method's loop", result.thesis_error}}) {
     if (!error.empty()) md += fmt::format("**{} failed:** {}\n\n", what, error);
   }

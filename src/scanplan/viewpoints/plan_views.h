@@ -71,14 +71,14 @@ struct PlanViewsOptions {
   // at 2 cm), each piece a look-at with its own cones: a cluster of
   // DBSCAN's MaxPoints points spans up to hundreds of square metres, and
   // views round one look-at see only its middle. In (0, 10].
-  double piece_footprint_fraction = 0.5;
+  double piece_footprint_fraction = 1.0;
   // Candidates nearly repeating an earlier one (camera centres in the same
   // cell of merge_cell_m, viewing directions within merge_angle_deg) are
   // dropped before the selection: overlapping cones of neighbouring
   // clusters propose the same views. Metres (>= 0; 0 = keep all) and
   // degrees (in [0, 90]).
-  double merge_cell_m = 1.5;
-  double merge_angle_deg = 8.0;
+  double merge_cell_m = 3.5;
+  double merge_angle_deg = 20.0;
   // Orientation hypotheses: a preview's triangles bridge the gaps between
   // sparse points, so near the ground and at edges its normals are often
   // tens of degrees off the truth (a slope from a wall's top to the
