@@ -555,6 +555,11 @@ class ScanRun {
   fs::path Dir(int it) const { return ScanIterationDir(work_, it); }
   // Records a step's time (0 when resumed) and calls the after_step hook.
   Status Step(int it, const char* name, bool resumed);
+  // Notes the seconds of a step's stages for times.json ("NN/step/stage";
+  // written with the step's own time): the planning space's setup first.
+  Status RecordStages(int it, const char* step, double setup_s,
+                      const std::vector<std::pair<std::string, double>>& stages);
+  Status LoadTimes();
 
   // What planning after iteration it - 1 knows of where the drone may go:
   // its preview mesh, model, flight region and known free space. Heap
@@ -641,21 +646,36 @@ class ScanRun {
   Timer timer_;
 };
 
-Status ScanRun::Step(int it, const char* name, bool resumed) {
+Status ScanRun::LoadTimes() {
   // Step times persist in times.json, so a resumed run still reports the
   // seconds its earlier run spent.
+  if (!step_times_.is_null()) return OkStatus();
   const fs::path path = work_ / "times.json";
-  if (step_times_.is_null()) {
-    step_times_ = ordered_json::object();
-    if (fs::exists(path)) {
-      ASSIGN_OR_RETURN(step_times_, ReadJson(path, "step times"));
-      if (!step_times_.is_object()) {
-        return DataLossError(fmt::format(
-            "{}: must be an object of \"NN/step\": seconds; delete it to start the times afresh",
-            path.string()));
-      }
+  step_times_ = ordered_json::object();
+  if (fs::exists(path)) {
+    ASSIGN_OR_RETURN(step_times_, ReadJson(path, "step times"));
+    if (!step_times_.is_object()) {
+      return DataLossError(fmt::format(
+          "{}: must be an object of \"NN/step\": seconds; delete it to start the times afresh",
+          path.string()));
     }
   }
+  return OkStatus();
+}
+
+Status ScanRun::RecordStages(int it, const char* step, double setup_s,
+                             const std::vector<std::pair<std::string, double>>& stages) {
+  RETURN_IF_ERROR(LoadTimes());
+  step_times_[fmt::format("{:02d}/{}/setup", it, step)] = setup_s;
+  for (const auto& [stage, seconds] : stages) {
+    step_times_[fmt::format("{:02d}/{}/{}", it, step, stage)] = seconds;
+  }
+  return OkStatus();
+}
+
+Status ScanRun::Step(int it, const char* name, bool resumed) {
+  const fs::path path = work_ / "times.json";
+  RETURN_IF_ERROR(LoadTimes());
   const std::string key = fmt::format("{:02d}/{}", it, name);
   double seconds = timer_.ElapsedSeconds();
   if (resumed) {
@@ -853,6 +873,7 @@ Status ScanRun::Views(int it, bool* any_views) {
     }
     LogInfo("scan: iteration {} views: {} of {} candidates; {}", it, views.plan.views.size(),
             views.num_candidates, stages);
+    RETURN_IF_ERROR(RecordStages(it, "views", setup_s, views.seconds));
     if (views.plan.views.empty() && views.rejected_not_flyable > 0) {
       // Say why the loop stops: every candidate lies where no flight goes.
       LogWarning(
@@ -902,6 +923,7 @@ Status ScanRun::Plan(int it) {
     }
     LogInfo("scan: iteration {} plan: {} views flown in {} flights; {}", it, planned.num_flown,
             planned.mission.flights.size(), stages);
+    RETURN_IF_ERROR(RecordStages(it, "plan", setup_s, planned.seconds));
     planned.mission.takeoff_in_enu = options_.home;
     RETURN_IF_ERROR(WriteMission(planned.mission, path));
   }
@@ -1274,17 +1296,36 @@ Status ScanRun::BaselinePro() {
       }
     }
     const double distance = options_.camera.DistanceForGsd(options_.target_gsd_m_per_px);
-    // The grid at the GSD's distance over the top (the roofs get the GSD),
-    // never below the survey's altitude floor.
-    const double altitude = std::max(top - ground + distance, options_.survey.min_altitude_m);
+    // The grid follows the surface at the GSD's distance (DJI's terrain
+    // follow over a DSM, here the survey's preview): each waypoint at
+    // least that far over the highest surface within a footprint's quarter
+    // of it, never below the survey's altitude floor. Legs between two
+    // waypoints are checked against the truth like every flight.
+    ASSIGN_OR_RETURN(const std::unique_ptr<RayCaster> dsm, RayCaster::Build(preview));
+    const double reach = 0.25 * std::min(options_.camera.width, options_.camera.height) *
+                         options_.target_gsd_m_per_px;
+    const double sky = preview.BoundingBox().max().z() + 100.0;
+    auto surface_height = [&](const Eigen::Vector2d& xy) {
+      double height = ground;
+      for (const Eigen::Vector2d& offset :
+           {Eigen::Vector2d(0, 0), Eigen::Vector2d(reach, 0), Eigen::Vector2d(-reach, 0),
+            Eigen::Vector2d(0, reach), Eigen::Vector2d(0, -reach)}) {
+        const Eigen::Vector2d at = xy + offset;
+        const RayHit hit =
+            dsm->Intersect(Eigen::Vector3d(at.x(), at.y(), sky), -Eigen::Vector3d::UnitZ());
+        if (hit.hit) height = std::max(height, sky - hit.distance);
+      }
+      return height;
+    };
+    const double altitude = std::max(distance, options_.survey.min_altitude_m);
     ASSIGN_OR_RETURN(
         const Mission base_rings,
         PlanStructureScan(
             footprint, options_.camera, hover_,
             StructureScanOptions{.gsd_m_per_px = options_.target_gsd_m_per_px,
                                  .bottom_height_m = hover_.z(),
-                                 .top_height_m = std::clamp(top, hover_.z(), ground + altitude),
-                                 .transit_height_m = ground + altitude}));
+                                 .top_height_m = std::clamp(top, hover_.z(), top + distance),
+                                 .transit_height_m = top + distance}));
     const int base_ring_photos = static_cast<int>(base_rings.NumCaptures());
     const CoverageOptions coverage_options = ScanCoverageOptions(options_);
     ASSIGN_OR_RETURN(const FlightTimeModel time_model, FlightTimeModel::Create());
@@ -1299,16 +1340,28 @@ Status ScanRun::BaselinePro() {
       grid.oblique = true;
       grid.orbit = false;
       ASSIGN_OR_RETURN(Mission mission, PlanSurvey(options_.roi, options_.camera, hover_, grid));
+      const double transit = std::clamp(top + distance, hover_.z(), kFlightCeilingM);
+      for (Flight& flight : mission.flights) {
+        for (Waypoint& w : flight.waypoints) {
+          if (w.kind == "transit") {
+            // Over home: climb to clear everything before the first line.
+            w.position_in_enu.z() = std::max(w.position_in_enu.z(), transit);
+          } else {
+            w.position_in_enu.z() = std::max(
+                w.position_in_enu.z(), surface_height(w.position_in_enu.head<2>()) + distance);
+          }
+        }
+      }
       ASSIGN_OR_RETURN(
           const Mission rings,
           PlanStructureScan(footprint, options_.camera, hover_,
                             StructureScanOptions{
                                 .gsd_m_per_px = options_.target_gsd_m_per_px,
                                 .bottom_height_m = hover_.z(),
-                                .top_height_m = std::clamp(top, hover_.z(), ground + altitude),
+                                .top_height_m = std::clamp(top, hover_.z(), top + distance),
                                 .target_photos = std::max(
                                     1, static_cast<int>(std::lround(density * base_ring_photos))),
-                                .transit_height_m = ground + altitude}));
+                                .transit_height_m = top + distance}));
       for (const Flight& flight : rings.flights) mission.flights.push_back(flight);
       mission.takeoff_in_enu = options_.home;
       ASSIGN_OR_RETURN(const std::vector<CoverageView> views,
@@ -1338,8 +1391,9 @@ Status ScanRun::BaselinePro() {
     }
     const ordered_json json = {
         {"what",
-         "a nadir grid and four 45 degree oblique passes at the target GSD's distance over the "
-         "structure's top, and structure-scan rings at that distance from its footprint, the "
+         "a nadir grid and four 45 degree oblique passes following the surface at the target "
+         "GSD's distance (terrain follow over the survey's model), and structure-scan rings at "
+         "that distance from its footprint, the "
          "same camera; the overlaps' gaps divided by the density and the rings' photos times it, "
          "until it covers as much as the loop or takes 4 times its photos; coverage of its "
          "planned poses (not flown, not reconstructed)"},

@@ -257,12 +257,13 @@ struct ScanResult {
   std::vector<BaselinePoint> baseline_qgc_sweep;
   // The strong baseline: what a professional flies without scanplan at the
   // target GSD, the same camera (baseline_pro/sweep.json): a nadir grid and
-  // four 45 degree oblique passes at the target GSD's distance over the
-  // structure's top (DJI Smart Oblique, Pix4D's double grid), and the
-  // structure-scan rings at that distance from its footprint, swept in
-  // density until it covers as much as the loop or takes 4 times the
-  // loop's photos. Measured on its planned poses (the simulator flies a
-  // waypoint's pose exactly): no rendering, no reconstruction.
+  // four 45 degree oblique passes (DJI Smart Oblique, Pix4D's double grid)
+  // following the surface at the target GSD's distance (terrain follow
+  // over the survey's model), and the structure-scan rings at that
+  // distance from its footprint, swept in density until it covers as much
+  // as the loop or takes 4 times the loop's photos. Measured on its planned
+  // poses (the simulator flies a waypoint's pose exactly): no rendering,
+  // no reconstruction.
   struct ProPoint {
     double density = 1.0;  // overlaps' gaps divided by this; ring photos times it
     int photos = 0;

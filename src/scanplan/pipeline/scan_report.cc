@@ -3,9 +3,11 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <fstream>
 #include <limits>
 #include <map>
 #include <memory>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
@@ -131,6 +133,50 @@ std::string MaterialTable(std::vector<MaterialCoverage> rows, int iteration,
 
 }  // namespace
 
+// The stages of the views and plan steps per iteration (times.json's
+// "NN/views/<stage>" and "NN/plan/<stage>"), empty when none were recorded.
+std::string PlanningStagesTable(const fs::path& work) {
+  std::ifstream in(work / "times.json");
+  if (!in) return "";
+  nlohmann::ordered_json times;
+  try {
+    times = nlohmann::ordered_json::parse(in);
+  } catch (const nlohmann::ordered_json::exception&) {
+    return "";
+  }
+  if (!times.is_object()) return "";
+  // iteration -> ("views/selection" -> seconds), in the file's order.
+  std::map<std::string, std::vector<std::pair<std::string, double>>> rows;
+  std::vector<std::string> columns;
+  for (const auto& [key, value] : times.items()) {
+    const size_t first = key.find('/');
+    if (first == std::string::npos || key.find('/', first + 1) == std::string::npos) continue;
+    const std::string stage = key.substr(first + 1);
+    if (stage.find("selection/") != std::string::npos || !value.is_number()) continue;
+    rows[key.substr(0, first)].emplace_back(stage, value.get<double>());
+    if (std::find(columns.begin(), columns.end(), stage) == columns.end()) columns.push_back(stage);
+  }
+  if (rows.empty()) return "";
+  std::string md =
+      "\nStages of views and plan (seconds; setup: reading the model and building "
+      "the obstacles, the free space and the flight zone, once per iteration):\n\n"
+      "| iteration |";
+  for (const std::string& c : columns) md += " " + c + " |";
+  md += "\n|---:|";
+  for (size_t k = 0; k < columns.size(); ++k) md += "---:|";
+  md += "\n";
+  for (const auto& [iteration, stages] : rows) {
+    md += "| " + iteration + " |";
+    for (const std::string& c : columns) {
+      const auto found =
+          std::find_if(stages.begin(), stages.end(), [&](const auto& s) { return s.first == c; });
+      md += found == stages.end() ? " |" : fmt::format(" {:.2f} |", found->second);
+    }
+    md += "\n";
+  }
+  return md;
+}
+
 // The strong baseline's sweep and what it says against the loop, at equal
 // coverage (photos and flight minutes, the survey's included for the loop).
 std::string StrongBaselineSection(const ScanResult& result) {
@@ -141,11 +187,13 @@ std::string StrongBaselineSection(const ScanResult& result) {
   std::string md =
       "## Against a strong baseline\n\n"
       "What a professional flies without scanplan at the target GSD with the same camera: a "
-      "nadir grid and four 45 degree oblique passes at the GSD's distance over the structure's "
-      "top (DJI Smart Oblique, Pix4D's double grid), and structure-scan rings at that distance "
-      "from its footprint (both drawn from the survey's model), swept in density until it "
-      "covers as much as the loop or takes 4 times the loop's photos. Measured on its planned "
-      "poses, as the sweep above.\n\n"
+      "nadir grid and four 45 degree oblique passes (DJI Smart Oblique, Pix4D's double grid) "
+      "following the surface at the GSD's distance (terrain follow over the survey's model), "
+      "and structure-scan rings at that distance from the structure's footprint, swept in "
+      "density (the overlaps' gaps divided by it, the rings' photos times it) until it covers "
+      "as much as the loop or takes 4 times the loop's photos. Measured on its planned poses "
+      "(not flown or reconstructed); flight time by the same model as the loop's, the survey "
+      "included for the loop.\n\n"
       "| density | photos | flights | time (min) | covered % | min clearance (m) |\n"
       "|---:|---:|---:|---:|---:|---:|\n";
   const ScanResult::ProPoint* enough = nullptr;
@@ -156,6 +204,16 @@ std::string StrongBaselineSection(const ScanResult& result) {
   }
   md += fmt::format("| **scanplan** | **{}** | | **{:.1f}** | **{}** | |\n\n", loop.total_photos,
                     loop_time_s / 60.0, Percent(loop.covered_of_coverable));
+  double closest = std::numeric_limits<double>::infinity();
+  for (const ScanResult::ProPoint& p : result.baseline_pro_sweep) {
+    closest = std::min(closest, p.min_clearance_m);
+  }
+  if (closest < 1.0) {
+    md += fmt::format(
+        "Its flights come within {:.2f} m of the ground truth: following a sparse model's "
+        "surface, legs cut across edges it lacks; the simulator would refuse them.\n\n",
+        closest);
+  }
   if (enough == nullptr) {
     const ScanResult::ProPoint& last = result.baseline_pro_sweep.back();
     md += fmt::format(
@@ -509,6 +567,7 @@ Status WriteScanReport(const ScanOptions& options, const ScanResult& result, con
   for (const ScanIteration& it : result.per_iteration)
     row(std::to_string(it.iteration), it.iteration);
   if (result.baseline_qgc) row("QGroundControl-like", -1);
+  md += PlanningStagesTable(work);
   md +=
       "\nPredict = the coverage the views expect of the preview; fly = rendering the photos "
       "and checking every segment against the ground truth; "

@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <map>
 #include <memory>
@@ -10,6 +11,7 @@
 #include <tuple>
 #include <unordered_map>
 
+#include "scanplan/analysis/orient_normals.h"
 #include "scanplan/analysis/targets.h"
 #include "scanplan/geometry/raycaster.h"
 #include "scanplan/io/json_fields.h"
@@ -120,14 +122,19 @@ Eigen::Vector3f ClusterColor(int cluster) {
 // point's area (neighbouring splats overlap, so rays cannot slip between
 // them): a stand-in surface for the ray tests when the input is a point
 // cloud (surface splatting; no meshing needed).
+// The circumradius of a splat triangle of twice `area_m2` (an equilateral
+// triangle of circumradius r has area 3 sqrt(3) / 4 r^2).
+double SplatRadius(double area_m2) {
+  return std::sqrt(std::max(2.0 * area_m2, 1e-8) * 4.0 / (3.0 * std::sqrt(3.0)));
+}
+
 TriangleMesh SplatMesh(const std::vector<SurfaceTarget>& targets) {
   TriangleMesh mesh;
   for (const SurfaceTarget& t : targets) {
     const Eigen::Vector3d n = t.normal.normalized();
     const Eigen::Vector3d u = n.unitOrthogonal();
     const Eigen::Vector3d v = n.cross(u);
-    // Equilateral triangle of circumradius r has area 3 * sqrt(3) / 4 * r^2.
-    const double r = std::sqrt(std::max(2.0 * t.area_m2, 1e-8) * 4.0 / (3.0 * std::sqrt(3.0)));
+    const double r = SplatRadius(t.area_m2);
     const int base = static_cast<int>(mesh.positions.size());
     for (int k = 0; k < 3; ++k) {
       const double angle = 2.0 * std::numbers::pi * k / 3.0;
@@ -251,7 +258,7 @@ StatusOr<PlanViewsResult> PlanViews(const std::variant<TriangleMesh, PointCloud>
                                     const CandidatePredicate& flyable) {
   RETURN_IF_ERROR(options.Check());
   RETURN_IF_ERROR(camera.Validate().WithContext("PlanViews: camera"));
-  const PlanViewsOptions o = Resolved(options, camera);
+  PlanViewsOptions o = Resolved(options, camera);
   RETURN_IF_ERROR(o.deficiency.Check());
   PlanViewsResult result;
   Timer timer;
@@ -262,6 +269,9 @@ StatusOr<PlanViewsResult> PlanViews(const std::variant<TriangleMesh, PointCloud>
 
   // ---- 1. Targets: the deficient surface (or all of it).
   std::vector<SurfaceTarget> targets;
+  // A mesh target's triangle corners (empty for a point cloud): samples
+  // near them keep the views from missing a face's edges.
+  std::vector<std::array<Eigen::Vector3d, 3>> corners;
   std::unique_ptr<RayCaster> caster;
   if (const auto* cloud = std::get_if<PointCloud>(&surface)) {
     if (!o.target_all) {
@@ -277,7 +287,24 @@ StatusOr<PlanViewsResult> PlanViews(const std::variant<TriangleMesh, PointCloud>
     const Eigen::Vector3d hint =
         o.home.value_or(box.center() + Eigen::Vector3d(0, 0, 2.0 * box.sizes().norm()));
     ASSIGN_OR_RETURN(targets, TargetsFromPointCloud(*cloud, 10, hint));
+    if (cloud->normals.size() != cloud->size()) {
+      // Estimated normals: one side for the whole surface, outward
+      // (orient_normals.h); the hint only where the propagation cannot go.
+      ASSIGN_OR_RETURN(const OrientNormalsResult oriented, OrientNormalsByPropagation(targets, 10));
+      result.normals_flipped = oriented.flipped;
+      result.normals_unoriented = oriented.unoriented;
+    }
     ASSIGN_OR_RETURN(caster, RayCaster::Build(SplatMesh(targets)));
+    // A look-at on a curved surface of splats is not hidden by its own
+    // neighbours: lines of sight ignore their last two splat radii.
+    std::vector<double> radii;
+    radii.reserve(targets.size());
+    for (const SurfaceTarget& t : targets) radii.push_back(SplatRadius(t.area_m2));
+    std::nth_element(radii.begin(), radii.begin() + radii.size() / 2, radii.end());
+    const double tolerance = radii.empty() ? 0.0 : 2.0 * radii[radii.size() / 2];
+    o.cones.line_of_sight_tolerance_m = std::max(o.cones.line_of_sight_tolerance_m, tolerance);
+    o.selection.line_of_sight_tolerance_m =
+        std::max(o.selection.line_of_sight_tolerance_m, tolerance);
     auto& deficient = result.totals[static_cast<int>(SurfaceClass::kDeficient)];
     deficient.triangles = static_cast<int>(targets.size());
     for (const SurfaceTarget& t : targets) deficient.area_m2 += t.area_m2;
@@ -287,6 +314,12 @@ StatusOr<PlanViewsResult> PlanViews(const std::variant<TriangleMesh, PointCloud>
     ASSIGN_OR_RETURN(const DeficiencyResult deficiency,
                      FindDeficientSurface(mesh, observed, o.deficiency, caster.get()));
     targets = TargetsFromDeficiency(deficiency);
+    corners.reserve(targets.size());
+    for (const SurfaceTarget& t : targets) {
+      const Eigen::Vector3i& f = deficiency.mesh.triangles[t.triangle];
+      corners.push_back({deficiency.mesh.positions[f[0]], deficiency.mesh.positions[f[1]],
+                         deficiency.mesh.positions[f[2]]});
+    }
     result.totals = deficiency.totals;
     result.uncovered = deficiency.uncovered;
   }
@@ -295,12 +328,19 @@ StatusOr<PlanViewsResult> PlanViews(const std::variant<TriangleMesh, PointCloud>
   // seen from outside.
   int outside_roi_targets = 0;
   if (!o.roi.vertices.empty()) {
-    std::erase_if(targets, [&](const SurfaceTarget& t) {
-      if (Contains(o.roi, t.position.head<2>())) return false;
-      ++outside_roi_targets;
-      result.outside_roi_area_m2 += t.area_m2;
-      return true;
-    });
+    size_t kept = 0;
+    for (size_t i = 0; i < targets.size(); ++i) {
+      if (!Contains(o.roi, targets[i].position.head<2>())) {
+        ++outside_roi_targets;
+        result.outside_roi_area_m2 += targets[i].area_m2;
+        continue;
+      }
+      targets[kept] = targets[i];
+      if (!corners.empty()) corners[kept] = corners[i];
+      ++kept;
+    }
+    targets.resize(kept);
+    if (!corners.empty()) corners.resize(kept);
   }
   result.num_targets = static_cast<int>(targets.size());
   mark("deficiency");
@@ -342,8 +382,19 @@ StatusOr<PlanViewsResult> PlanViews(const std::variant<TriangleMesh, PointCloud>
       normal = normal.norm() > 1e-9 ? Eigen::Vector3d(normal.normalized()) : cluster.mean_normal;
       ViewTarget target{.look_at = caster->ClosestPoint(centroid).point, .normal = normal};
       for (const int member : piece) {
-        AddSample(targets[member].position, targets[member].normal, targets[member].area_m2, false,
-                  &target);
+        const SurfaceTarget& t = targets[member];
+        if (corners.empty()) {
+          AddSample(t.position, t.normal, t.area_m2, false, &target);
+        } else {
+          // Half the area at the centroid, a sixth near each corner (a
+          // tenth of the way in, so a corner shared by faces at an edge is
+          // not a sample of both).
+          AddSample(t.position, t.normal, 0.5 * t.area_m2, false, &target);
+          for (const Eigen::Vector3d& corner : corners[member]) {
+            AddSample(corner + 0.1 * (t.position - corner), t.normal, t.area_m2 / 6.0, false,
+                      &target);
+          }
+        }
         if (o.hypothesis_weight > 0.0) {
           for (const Eigen::Vector3d& h : OrientationHypotheses(targets[member].normal)) {
             AddSample(targets[member].position, h, o.hypothesis_weight * targets[member].area_m2,
@@ -500,6 +551,8 @@ StatusOr<PlanViewsResult> PlanViews(const std::variant<TriangleMesh, PointCloud>
         {"not_flyable", result.rejected_not_flyable}}},
       {"widened_targets", result.widened_targets},
       {"merged_candidates", result.merged_candidates},
+      {"normals_flipped", result.normals_flipped},
+      {"normals_unoriented", result.normals_unoriented},
       {"distance_factors", o.distance_factors},
       {"selection", SelectionJson(selection)},
       {"unseen_targets", unseen},

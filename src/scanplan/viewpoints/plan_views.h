@@ -10,9 +10,10 @@
 //   cluster's look-at (camera_cones.h) --> chosen views (view_selection.h).
 //
 // A point cloud (no triangles) is planned in full-coverage mode only: every
-// point is a target (normals from its neighbours, facing `home` or up), and
-// each becomes a small splat triangle for the ray tests. Frames: local ENU
-// metres.
+// point is a target (its own normal, or one from its neighbours turned
+// outward by propagation, analysis/orient_normals.h), and each becomes a
+// small splat triangle for the ray tests, whose lines of sight ignore their
+// last two splat radii. Frames: local ENU metres.
 
 #include <Eigen/Core>
 #include <functional>
@@ -130,6 +131,11 @@ struct PlanViewsResult {
   int widened_targets = 0;
   // Candidates dropped as near repeats (PlanViewsOptions::merge_cell_m).
   int merged_candidates = 0;
+  // A point cloud without normals: estimated normals the outward
+  // propagation turned round, and those it could not reach (left facing
+  // `home` or up).
+  int normals_flipped = 0;
+  int normals_unoriented = 0;
   ViewSelectionResult selection;
   // Seconds per stage: deficiency, clustering, camera_cones, selection; then
   // the selection's own steps as "selection/<step>" (parts of

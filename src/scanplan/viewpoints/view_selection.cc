@@ -297,6 +297,8 @@ std::vector<std::vector<int>> ComputeVisibility(std::span<const PosedView> views
                                    })->second;
     const Eigen::Vector3d& centre = view.centre;
     const double max_range = view.camera->DistanceForGsd(max_gsd);
+    const double inset_x = options.image_margin * view.camera->width;
+    const double inset_y = options.image_margin * view.camera->height;
     std::vector<int> near;
     for (const Group& group : groups) {
       if (!group.tree) continue;
@@ -328,14 +330,18 @@ std::vector<std::vector<int>> ComputeVisibility(std::span<const PosedView> views
         if (to_camera.dot(samples.normals[s]) < cos_max_incidence * range) continue;
         const Eigen::Vector3d point_in_cam = view.cam_from_world * point;
         if (!(point_in_cam.z() > 0.0)) continue;
-        if (!view.camera->InImage(view.camera->ImgFromCam(point_in_cam))) continue;
+        const Eigen::Vector2d pixel = view.camera->ImgFromCam(point_in_cam);
+        if (!(pixel.x() >= inset_x && pixel.x() <= view.camera->width - inset_x &&
+              pixel.y() >= inset_y && pixel.y() <= view.camera->height - inset_y)) {
+          continue;
+        }
         passed.push_back(s);
         ends.push_back(point + lift * samples.normals[s]);
       }
     }
     const std::vector<Eigen::Vector3d> starts(ends.size(), centre);
-    const std::vector<uint8_t> clear =
-        mesh.SegmentClearBatch(starts, ends, 0.0, RayCoherence::kCoherent);
+    const std::vector<uint8_t> clear = mesh.SegmentClearBatch(
+        starts, ends, options.line_of_sight_tolerance_m, RayCoherence::kCoherent);
     for (size_t i = 0; i < passed.size(); ++i) {
       if (clear[i] != 0) seen.push_back(passed[i]);
     }
@@ -794,6 +800,16 @@ Status ViewSelectionOptions::Check() const {
     return InvalidArgumentError(fmt::format(
         "ViewSelectionOptions::min_triangulation_angle_deg = {} must be in [0, 90] degrees",
         min_triangulation_angle_deg));
+  }
+  if (!(line_of_sight_tolerance_m >= 0.0) || !std::isfinite(line_of_sight_tolerance_m)) {
+    return InvalidArgumentError(
+        fmt::format("ViewSelectionOptions::line_of_sight_tolerance_m = {} must be >= 0 and finite",
+                    line_of_sight_tolerance_m));
+  }
+  if (!(image_margin >= 0.0 && image_margin < 0.5)) {
+    return InvalidArgumentError(fmt::format(
+        "ViewSelectionOptions::image_margin = {} must be in [0, 0.5) (a fraction of the image)",
+        image_margin));
   }
   if (views_per_sample < 2 || views_per_sample > 100) {
     return InvalidArgumentError(fmt::format(

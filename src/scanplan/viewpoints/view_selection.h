@@ -55,7 +55,7 @@
 // the samples that are orientation hypotheses (scored, not reported).
 //
 // A sample is SEEN by a view when it is in front of the camera and projects
-// inside the image, its normal is within max_incidence_deg of the direction
+// inside the image (less image_margin), its normal is within max_incidence_deg of the direction
 // to the camera, the ground sample distance there (camera.GsdAtDistance of
 // the range) is at most target_gsd_m_per_px * gsd_tolerance, and the segment
 // from the camera to the sample (lifted by the ray caster's
@@ -96,6 +96,12 @@ struct ViewSelectionOptions {
   // min_triangulation_angle_deg, so the selection scores what the loop
   // measures.
   double min_triangulation_angle_deg = 5.0;
+  // A line of sight ignores its last this-many metres before the sample
+  // (0: the whole segment to the sample lifted by the ray caster's
+  // surface_epsilon_m()). Set to about a splat's size for a point cloud's
+  // splat mesh, whose neighbouring splats on a curved surface would
+  // otherwise hide each sample from its own views. >= 0, finite.
+  double line_of_sight_tolerance_m = 0.0;
   // kCoverage: views a sample needs to count as covered, among them a pair
   // the triangulation angle apart, >= 2, <= 100. 2 is the evaluation's
   // definition; more buys a margin against a preview that is not the
@@ -112,6 +118,11 @@ struct ViewSelectionOptions {
   // A sample counts as seen up to target_gsd_m_per_px * gsd_tolerance: the
   // evaluation's 1.5 less a margin, as above. >= 1, finite.
   double gsd_tolerance = 1.4;
+  // And only inside the image less this fraction of its width and height
+  // on every side: the samples stand for the surface around them, which
+  // the frame's edge may cut, and matching is weakest at the border. In
+  // [0, 0.5).
+  double image_margin = 0.05;
   // kCoverage: the least worth of a view, as a fraction of one photo's
   // footprint at the target GSD per service_time_s (rate_min of the file
   // comment). 0 = every view that adds anything. In [0, 1000].

@@ -156,10 +156,12 @@ TEST(SelectViewsTest, ThesisPicksTwoRandomViewsPerTarget) {
 }
 
 // The tests' geometry is derived for the evaluation's limits (60 degrees,
-// 1.5 x the GSD), without the planning margins of the defaults.
+// 1.5 x the GSD, the whole image), without the planning margins of the
+// defaults.
 ViewSelectionOptions EvaluationLimits(ViewSelectionOptions options = {}) {
   options.max_incidence_deg = 60.0;
   options.gsd_tolerance = 1.5;
+  options.image_margin = 0.0;
   return options;
 }
 
