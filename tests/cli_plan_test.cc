@@ -185,6 +185,52 @@ TEST_F(CliPlanTest, SameInputsGiveTheSameMissionByteForByte) {
   EXPECT_EQ(::scanplan::testing::ReadWholeFile(dir_ / "mission.json"), first);
 }
 
+TEST_F(CliPlanTest, APointCloudIsAFullInput) {
+  // The box's surface as a cloud of points 0.25 m apart (no faces): plan
+  // keeps the clearance plus --cloud-margin (0.3 m) from every point, so
+  // every segment keeps at least 2 m from the box, and the 8 views 5 m
+  // out are flown.
+  PointCloud cloud;
+  for (int i = 0; i <= 40; ++i) {
+    for (int j = 0; j <= 40; ++j) {
+      const double u = 0.25 * i, v = 0.25 * j;
+      for (const Eigen::Vector3d& p :
+           {Eigen::Vector3d(0, u, v), Eigen::Vector3d(10, u, v), Eigen::Vector3d(u, 0, v),
+            Eigen::Vector3d(u, 10, v), Eigen::Vector3d(u, v, 10)}) {
+        cloud.positions.push_back(p);
+      }
+    }
+  }
+  ASSERT_TRUE(WritePly(cloud, dir_ / "box_cloud.ply").ok());
+  const CliResult result =
+      RunCli("plan --mesh " + (dir_ / "box_cloud.ply").string() + " --views " +
+             (dir_ / "views.json").string() +
+             " --roi rect:-20,-20,30,30 --max-height 25 --home 20,5,1 --tour-rounds 200 --out " +
+             (dir_ / "mission.json").string());
+  ASSERT_EQ(result.exit_code, 0) << result.err;
+  EXPECT_THAT(result.out, HasSubstr("8 views, 8 flown"));
+  StatusOr<Mission> mission = ReadMission(dir_ / "mission.json");
+  ASSERT_TRUE(mission.ok()) << mission.status().ToString();
+  EXPECT_EQ(mission->metadata["model_is_point_cloud"], true);
+  StatusOr<std::unique_ptr<RayCaster>> caster = RayCaster::Build(box_);
+  ASSERT_TRUE(caster.ok());
+  for (const Flight& flight : mission->flights) {
+    Eigen::Vector3d previous = mission->home_in_enu;
+    for (const Waypoint& waypoint : flight.waypoints) {
+      EXPECT_GE((*caster)->ClosestPointToSegment(previous, waypoint.position_in_enu).distance,
+                2.0 - 1e-9);
+      previous = waypoint.position_in_enu;
+    }
+  }
+  // A margin that is no size is named.
+  const CliResult bad = RunCli("plan --mesh " + (dir_ / "box_cloud.ply").string() + " --views " +
+                               (dir_ / "views.json").string() +
+                               " --roi rect:-20,-20,30,30 --home 20,5,1 --cloud-margin 0 --out " +
+                               (dir_ / "m2.json").string());
+  EXPECT_EQ(bad.exit_code, 1);
+  EXPECT_THAT(bad.err, HasSubstr("--cloud-margin = 0"));
+}
+
 TEST_F(CliPlanTest, BadInputIsNamed) {
   const CliResult inside = RunCli(Plan("--home 5,5,5"));
   EXPECT_EQ(inside.exit_code, 1);

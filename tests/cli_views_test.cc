@@ -3,6 +3,7 @@
 // chosen views look at that face from its side, at the GSD distance, and
 // keep the clearance. A box meshed finely everywhere needs no views.
 
+#include <fmt/format.h>
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
@@ -118,6 +119,43 @@ TEST_F(CliViewsTest, BadInputIsNamed) {
 // from 17,684 to at most 1,500 triangles as a sparse preview mesh would be:
 // the large triangles are flagged and the views look at the head from
 // outside it.
+TEST_F(CliViewsTest, WithHomeEveryViewIsOnePlanFlies) {
+  // The coarse box in full coverage with a take-off point: views only where
+  // plan's flight zone (the ROI and home grown by 2 clearances + 5 m) reaches,
+  // and plan over that region then flies all of them.
+  const CliResult views =
+      RunCli(Views(GridBox(20, 1), "--target all --roi rect:-5,-5,15,15 --home -8,-8,1"));
+  ASSERT_EQ(views.exit_code, 0) << views.err;
+  const CliResult plan = RunCli(
+      "plan --mesh " + (dir_ / "box.ply").string() + " --views " + (dir_ / "views.json").string() +
+      " --roi rect:-17,-17,24,24 --home -8,-8,1 --out " + (dir_ / "mission.json").string());
+  ASSERT_EQ(plan.exit_code, 0) << plan.err;
+  const auto json = nlohmann::json::parse(ReadWholeFile(dir_ / "views.json"));
+  const size_t n = json["views"].size();
+  ASSERT_GT(n, 4u);
+  EXPECT_THAT(plan.out, HasSubstr(fmt::format("{} views, {} flown (0 outside the zone", n, n)));
+  // A view expected coverage and the targets no candidate sees are stated.
+  EXPECT_GT(json["selection"]["covered_area_m2"].get<double>(), 0.0);
+  EXPECT_TRUE(json["unseen_targets"].is_array());
+  // The bottom face (z = 0, facing down) is seen by no candidate.
+  double unseen = 0.0;
+  for (const auto& t : json["unseen_targets"]) unseen += t["area_m2"].get<double>();
+  EXPECT_GT(unseen, 50.0);
+}
+
+TEST_F(CliViewsTest, OptionsThatCannotWorkAreNamed) {
+  // 500 px focal length: 0.002 m/px is 1.2 m away (1.2 m at the farther
+  // ring), closer than the 2 m clearance; the finest is 2 / 500 / 1.2.
+  const CliResult fine = RunCli(Views(GridBox(20, 1), "", "0.002"));
+  EXPECT_EQ(fine.exit_code, 1);
+  EXPECT_THAT(fine.err, HasSubstr("--gsd 0.002 puts the views 1.20 m from the surface"));
+  EXPECT_THAT(fine.err, HasSubstr("finest GSD that keeps the clearance is 0.003333 m/px"));
+  // --home without a region to build the flight zone over.
+  const CliResult no_region = RunCli(Views(GridBox(20, 1), "--home -8,-8,1"));
+  EXPECT_EQ(no_region.exit_code, 1);
+  EXPECT_THAT(no_region.err, HasSubstr("--home needs --roi or --flight-roi"));
+}
+
 TEST_F(CliViewsTest, CoarsenedHeadScan) {
   const fs::path glb = fs::path(SCANPLAN_SHARED_DATA_DIR) / "models/headscan/LeePerrySmith.glb";
   if (!fs::exists(glb)) GTEST_SKIP() << "no head scan at " << glb;

@@ -184,6 +184,19 @@ StatusOr<double> ParseNumber(std::string_view text, std::string_view option) {
   return InvalidArgumentError(fmt::format("{}: '{}' is not a finite number", option, text));
 }
 
+Status CheckGsdKeepsClearance(const Camera& camera, double gsd_m_per_px, double clearance_m) {
+  constexpr double kFarthestFactor = 1.2;  // PlanViewsOptions::distance_factors
+  const double distance_m = camera.DistanceForGsd(gsd_m_per_px * kFarthestFactor);
+  if (distance_m < clearance_m) {
+    return InvalidArgumentError(fmt::format(
+        "--gsd {} puts the views {:.2f} m from the surface with this camera, closer than "
+        "--clearance {} m: the finest GSD that keeps the clearance is {:.4g} m/px",
+        gsd_m_per_px, distance_m, clearance_m,
+        camera.GsdAtDistance(clearance_m) / kFarthestFactor));
+  }
+  return OkStatus();
+}
+
 StatusOr<std::pair<double, double>> ParseRange(std::string_view text, std::string_view option) {
   const size_t comma = text.find(',');
   if (comma == std::string_view::npos || text.find(',', comma + 1) != std::string_view::npos) {

@@ -63,6 +63,11 @@ StatusOr<Polygon2d> ParseRoi(std::string_view text, std::string_view option);
 //            Nominal values; calibrate for real work.
 StatusOr<Camera> ParseCamera(std::string_view text, std::string_view option);
 
+// Whether views at `gsd` (up to PlanViewsOptions' farthest distance
+// factor, 1.2) keep `clearance_m` from the surface they look at:
+// INVALID_ARGUMENT naming --gsd and --clearance and the finest GSD that
+// does, otherwise OK.
+Status CheckGsdKeepsClearance(const Camera& camera, double gsd_m_per_px, double clearance_m);
 // "sim640, sim1000, phantom3, mavic3", for help texts.
 std::string CameraPresetNames();
 

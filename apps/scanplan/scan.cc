@@ -60,6 +60,11 @@ struct ScanArgs {
 Status Run(const ScanArgs& args) {
   const fs::path out = args.out;
   ScanOptions options;
+  // Options that cannot work are refused before anything is written.
+  ASSIGN_OR_RETURN(options.camera, ParseCamera(args.camera, "--camera"));
+  if (args.gsd_m_per_px > 0.0 && args.clearance_m > 0.0) {
+    RETURN_IF_ERROR(CheckGsdKeepsClearance(options.camera, args.gsd_m_per_px, args.clearance_m));
+  }
   // The scene: the given mesh, or the bundled procedural one written into
   // the work folder once.
   std::optional<SceneInfo> info;
@@ -98,7 +103,7 @@ Status Run(const ScanArgs& args) {
     return InvalidArgumentError(
         fmt::format("--home is needed: {} has no .scene.json sidecar to suggest one", args.scene));
   }
-  ASSIGN_OR_RETURN(options.camera, ParseCamera(args.camera, "--camera"));
+
   options.survey.altitude_m = args.altitude_m;
   options.survey.front_overlap = 0.75;
   options.survey.side_overlap = 0.6;

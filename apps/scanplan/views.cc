@@ -100,6 +100,7 @@ Status Run(const ViewsArgs& args) {
     return InvalidArgumentError(
         fmt::format("--gsd = {} must be > 0 (metres per pixel)", args.gsd_m_per_px));
   }
+  RETURN_IF_ERROR(CheckGsdKeepsClearance(*camera, args.gsd_m_per_px, args.clearance_m));
   std::pair<double, double> gimbal = {CameraConeOptions{}.min_gimbal_pitch_deg,
                                       CameraConeOptions{}.max_gimbal_pitch_deg};
   if (!args.gimbal_range.empty()) {

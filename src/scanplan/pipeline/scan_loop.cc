@@ -502,6 +502,12 @@ StatusOr<ScanIteration> ParseIteration(ordered_json json, const fs::path& path) 
           predicted.Number("covered_of_coverable", std::numeric_limits<double>::quiet_NaN());
       RETURN_IF_ERROR(predicted.status());
     }
+    if (json.contains("unseen_targets") && json.at("unseen_targets").is_object()) {
+      FieldReader unseen(r.Child("unseen_targets"), r.Path("unseen_targets"), source);
+      it.unseen_targets = unseen.Int("targets", 0);
+      it.unseen_area_m2 = unseen.Number("area_m2", 0.0);
+      RETURN_IF_ERROR(unseen.status());
+    }
     if (json.contains("efficiency") && json.at("efficiency").is_object()) {
       FieldReader efficiency(r.Child("efficiency"), r.Path("efficiency"), source);
       const double nan = std::numeric_limits<double>::quiet_NaN();
@@ -1048,9 +1054,20 @@ StatusOr<ScanIteration> ScanRun::Report(int it, const fs::path& dir, const Colma
   }
   // What the views expected (views.json's "predicted"), beside the measured.
   ordered_json predicted = nullptr;
+  ordered_json unseen = nullptr;  // the targets no candidate saw
   if (fs::exists(dir / "views.json")) {
     ASSIGN_OR_RETURN(const ordered_json views, ReadJson(dir / "views.json", "views"));
     if (views.is_object() && views.contains("predicted")) predicted = views.at("predicted");
+    if (views.is_object() && views.contains("unseen_targets") &&
+        views.at("unseen_targets").is_array()) {
+      double area = 0.0;
+      for (const ordered_json& t : views.at("unseen_targets")) {
+        if (t.is_object() && t.contains("area_m2") && t.at("area_m2").is_number()) {
+          area += t.at("area_m2").get<double>();
+        }
+      }
+      unseen = {{"targets", views.at("unseen_targets").size()}, {"area_m2", area}};
+    }
   }
   // Capture efficiency (DESIGN.md): the photos after the survey against two
   // footprints per covered square metre, flight minutes (survey included)
@@ -1096,6 +1113,7 @@ StatusOr<ScanIteration> ScanRun::Report(int it, const fs::path& dir, const Colma
       {"new_photos", new_photos},
       {"total_photos", poses.images.size()},
       {"predicted", predicted},
+      {"unseen_targets", unseen},
       {"efficiency", efficiency},
       {"flight",
        {{"flights", mission.flights.size()},

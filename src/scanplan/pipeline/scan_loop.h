@@ -225,6 +225,10 @@ struct ScanIteration {
   // "predicted"), beside covered_of_coverable; NaN for the survey, a
   // baseline or a plan without views.
   double predicted_covered_of_coverable = 0.0;
+  // Targets of its views no candidate could see (views.json's
+  // "unseen_targets"), and their area, m^2; 0 when none or not planned.
+  int unseen_targets = 0;
+  double unseen_area_m2 = 0.0;
   // Capture efficiency (DESIGN.md): E = the photos after the survey x the
   // footprint at the target GSD / (2 x covered area) (NaN for the survey);
   // the same with the survey's photos; flight minutes of every flight so

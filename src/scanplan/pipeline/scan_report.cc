@@ -386,6 +386,15 @@ Status WriteScanReport(const ScanOptions& options, const ScanResult& result, con
         NumberOrDash(it.flight_min_per_100m2, 2), NumberOrDash(it.colmap_s_per_photo, 2), it.points,
         100.0 * it.accuracy_median_m, Percent(it.completeness_10cm));
   }
+  for (const ScanIteration& it : result.per_iteration) {
+    if (it.unseen_targets > 0) {
+      md += fmt::format(
+          "\nIteration {}: {} target{} ({:.1f} m²) no candidate view could see (listed in "
+          "`iter_{:02d}/views.json`, `unseen_targets`).\n",
+          it.iteration, it.unseen_targets, it.unseen_targets == 1 ? "" : "s", it.unseen_area_m2,
+          it.iteration);
+    }
+  }
   md +=
       "\nPredicted: the coverage the iteration's views expected, of the preview mesh the "
       "views were planned on (in the ROI), by the photos so far and the views, measured the "

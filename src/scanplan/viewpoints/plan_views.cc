@@ -258,6 +258,19 @@ StatusOr<PlanViewsResult> PlanViews(const std::variant<TriangleMesh, PointCloud>
                                     const CandidatePredicate& flyable) {
   RETURN_IF_ERROR(options.Check());
   RETURN_IF_ERROR(camera.Validate().WithContext("PlanViews: camera"));
+  // A GSD finer than the clearance allows: every candidate would lie
+  // closer to its look-at, on the surface, than the clearance.
+  const double farthest_factor =
+      *std::max_element(options.distance_factors.begin(), options.distance_factors.end());
+  const double distance_m = camera.DistanceForGsd(options.target_gsd_m_per_px * farthest_factor);
+  if (distance_m < options.cones.clearance_m) {
+    return InvalidArgumentError(fmt::format(
+        "PlanViewsOptions::target_gsd_m_per_px = {} puts the views {:.2f} m from the surface "
+        "with this camera, closer than the clearance cones.clearance_m = {} m: the finest GSD "
+        "that keeps the clearance is {:.4g} m/px",
+        options.target_gsd_m_per_px, distance_m, options.cones.clearance_m,
+        camera.GsdAtDistance(options.cones.clearance_m) / farthest_factor));
+  }
   PlanViewsOptions o = Resolved(options, camera);
   RETURN_IF_ERROR(o.deficiency.Check());
   PlanViewsResult result;

@@ -167,5 +167,15 @@ TEST(PlanViewsTest, PointCloudNeedsFullCoverage) {
   EXPECT_THAT(result.status().message(), HasSubstr("needs a mesh"));
 }
 
+TEST(PlanViewsTest, AGsdFinerThanTheClearanceAllowsIsNamed) {
+  // 1 mm/px is 0.55 m from the surface (0.67 m at the farther ring), inside
+  // the 2 m clearance: no candidate could exist.
+  const StatusOr<PlanViewsResult> result = PlanViews(
+      Box(), {}, TestCamera(), PlanViewsOptions{.target_gsd_m_per_px = 0.001, .target_all = true});
+  EXPECT_EQ(result.status().code(), StatusCode::kInvalidArgument);
+  EXPECT_THAT(result.status().message(), HasSubstr("closer than the clearance"));
+  EXPECT_THAT(result.status().message(), HasSubstr("finest GSD that keeps the clearance"));
+}
+
 }  // namespace
 }  // namespace scanplan

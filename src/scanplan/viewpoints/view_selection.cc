@@ -822,6 +822,12 @@ Status ViewSelectionOptions::Check() const {
         fmt::format("ViewSelectionOptions::max_incidence_deg = {} must be in (0, 90] degrees",
                     max_incidence_deg));
   }
+  if (min_triangulation_angle_deg > 2.0 * max_incidence_deg) {
+    return InvalidArgumentError(fmt::format(
+        "ViewSelectionOptions::min_triangulation_angle_deg = {} can never be met: two views "
+        "within max_incidence_deg = {} of a sample's normal are at most {} degrees apart",
+        min_triangulation_angle_deg, max_incidence_deg, 2.0 * max_incidence_deg));
+  }
   if (!(target_gsd_m_per_px > 0.0) || !std::isfinite(target_gsd_m_per_px)) {
     return InvalidArgumentError(
         fmt::format("ViewSelectionOptions::target_gsd_m_per_px = {} must be > 0 and finite",
