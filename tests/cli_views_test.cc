@@ -156,6 +156,25 @@ TEST_F(CliViewsTest, OptionsThatCannotWorkAreNamed) {
   EXPECT_THAT(no_region.err, HasSubstr("--home needs --roi or --flight-roi"));
 }
 
+TEST_F(CliViewsTest, DistanceFactorsPlaceTheCandidateRings) {
+  // One ring at 1.4 times the 5 m GSD distance: every view is 7 m from its
+  // look-at. A ring past --gsd-tolerance would see its look-at coarser than
+  // the evaluation accepts, and is refused naming the value.
+  const CliResult far = RunCli(Views(GridBox(20, 1), "--distance-factors 1.4"));
+  ASSERT_EQ(far.exit_code, 0) << far.err;
+  const auto json = nlohmann::json::parse(ReadWholeFile(dir_ / "views.json"));
+  ASSERT_FALSE(json["views"].empty());
+  for (const auto& view : json["views"]) {
+    const Eigen::Vector3d p(view["position"][0], view["position"][1], view["position"][2]);
+    const Eigen::Vector3d look(view["look_at"][0], view["look_at"][1], view["look_at"][2]);
+    EXPECT_NEAR((p - look).norm(), 7.0, 1e-6);
+  }
+  const CliResult too_far =
+      RunCli(Views(GridBox(20, 1), "--distance-factors 1,1.6 --gsd-tolerance 1.5"));
+  EXPECT_EQ(too_far.exit_code, 1);
+  EXPECT_THAT(too_far.err, HasSubstr("distance_factors holds 1.6"));
+}
+
 TEST_F(CliViewsTest, CoarsenedHeadScan) {
   const fs::path glb = fs::path(SCANPLAN_SHARED_DATA_DIR) / "models/headscan/LeePerrySmith.glb";
   if (!fs::exists(glb)) GTEST_SKIP() << "no head scan at " << glb;

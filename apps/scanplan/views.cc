@@ -52,6 +52,10 @@ struct ViewsArgs {
   double min_gain = ViewSelectionOptions{}.min_gain_footprint_fraction;
   std::string gimbal_range;  // MIN,MAX degrees
   double hypothesis_weight = PlanViewsOptions{}.hypothesis_weight;
+  std::vector<double> distance_factors = PlanViewsOptions{}.distance_factors;
+  double max_incidence_deg = ViewSelectionOptions{}.max_incidence_deg;
+  double gsd_tolerance = ViewSelectionOptions{}.gsd_tolerance;
+  double image_margin = ViewSelectionOptions{}.image_margin;
   double epsilon_m = DbscanOptions{}.epsilon_m;
   int min_points = DbscanOptions{}.min_points;
   int max_points = DbscanOptions{}.max_points;
@@ -121,6 +125,7 @@ Status Run(const ViewsArgs& args) {
       .view_region = flight_roi,
       .home = home,
       .wide_angle_deg = args.wide_angle_deg,
+      .distance_factors = args.distance_factors,
       .hypothesis_weight = args.hypothesis_weight,
       .deficiency = {.max_edge_length_m = args.max_edge_m,
                      .require_covered = target == "uncovered"},
@@ -136,6 +141,9 @@ Status Run(const ViewsArgs& args) {
                 .max_gimbal_pitch_deg = gimbal.second},
       .selection = {.method = args.method == "thesis" ? ViewSelectionMethod::kThesis
                                                       : ViewSelectionMethod::kCoverage,
+                    .max_incidence_deg = args.max_incidence_deg,
+                    .gsd_tolerance = args.gsd_tolerance,
+                    .image_margin = args.image_margin,
                     .min_gain_footprint_fraction = args.min_gain,
                     .seed = args.seed,
                     .max_samples_per_target = args.max_samples}};
@@ -295,6 +303,20 @@ Command RegisterViews(CLI::App& app) {
   sub->add_option("--gimbal-range", args->gimbal_range,
                   "The gimbal's pitch range MIN,MAX, degrees from the horizon (-90 = nadir; "
                   "default -90,30); views that would need more are not offered")
+      ->capture_default_str();
+  sub->add_option("--max-incidence", args->max_incidence_deg,
+                  "A view sees a sample within this angle of its normal, degrees (the evaluation "
+                  "allows 60; less is a margin for a preview's normals)")
+      ->capture_default_str();
+  sub->add_option("--gsd-tolerance", args->gsd_tolerance,
+                  "A view sees a sample up to the GSD times this (the evaluation allows 1.5)")
+      ->capture_default_str();
+  sub->add_option("--image-margin", args->image_margin,
+                  "Samples count only this fraction of the image inside its edges")
+      ->capture_default_str();
+  sub->add_option("--distance-factors", args->distance_factors,
+                  "Candidate rings at these multiples of the GSD's distance (comma separated)")
+      ->delimiter(',')
       ->capture_default_str();
   sub->add_option("--hypotheses", args->hypothesis_weight,
                   "Weight of the upright and level orientation hypotheses of each target sample "

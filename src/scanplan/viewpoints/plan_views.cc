@@ -232,9 +232,9 @@ Status PlanViewsOptions::Check() const {
         "distance)");
   }
   for (const double factor : distance_factors) {
-    if (!(factor >= 1.0 && factor <= selection.gsd_tolerance)) {
+    if (!(factor >= 0.1 && factor <= selection.gsd_tolerance)) {
       return InvalidArgumentError(fmt::format(
-          "PlanViewsOptions::distance_factors holds {}: each must be in [1, "
+          "PlanViewsOptions::distance_factors holds {}: each must be in [0.1, "
           "selection.gsd_tolerance = {}] (farther, the look-at itself is coarser than the GSD "
           "allows)",
           factor, selection.gsd_tolerance));

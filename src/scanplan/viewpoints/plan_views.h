@@ -64,8 +64,10 @@ struct PlanViewsOptions {
   // Candidates lie on each target's cone at the target GSD's distance times
   // each of these factors: farther, one photo sees more surface, and the
   // selection's GSD test (up to selection.gsd_tolerance times the target)
-  // still holds near the look-at. Each in [1, selection.gsd_tolerance],
-  // not empty.
+  // still holds near the look-at; nearer (below 1), a view sees into
+  // openings and under overhangs, at a finer GSD. Each in [0.1,
+  // selection.gsd_tolerance], not empty; a ring nearer than the clearance
+  // only loses its candidates.
   std::vector<double> distance_factors = {1.0, 1.2};
   // Each cluster is cut into pieces by cubes of this fraction of the
   // photo's shorter footprint side at the target GSD (4.8 m for 640 x 480
