@@ -19,6 +19,7 @@
 #include "cli_runner.h"
 #include "scanplan/io/mesh_io.h"
 #include "scanplan/io/mission.h"
+#include "scanplan/pipeline/scan_options.h"
 #include "scanplan/viewpoints/view_plan.h"
 
 namespace scanplan {
@@ -76,20 +77,14 @@ class CliViewTest : public ::testing::Test {
         fmt::format("fly --scene {} --mission {}/iter_01/mission.json --out {}/iter_01/flight "
                     "--name-prefix i01_",
                     scene, w, w));
-    // scan.json as the loop writes it (the fields the viewer reads).
-    std::ofstream(work / "scan.json") << ordered_json{
-        {"format", "scanplan-scan"},
-        {"version", 1},
-        {"scene", scene},
-        {"roi", {{-20, -20}, {20, -20}, {20, 20}, {-20, 20}}},
-        {"home", {0, 0, 0}},
-        {"camera",
-         {{"model", "PINHOLE"},
-          {"width", 320},
-          {"height", 240},
-          {"params", {277.1, 277.1, 160, 120}}}},
-        {"coverage_spacing_m", 0.5},
-        {"seed", 1}}.dump(2);
+    // scan.json as the loop writes it.
+    ScanOptions scan;
+    scan.scene = scene;
+    scan.roi = Polygon2d::Rectangle(-20, -20, 20, 20);
+    scan.camera = Camera(CameraModelId::kPinhole, 320, 240, {277.1, 277.1, 160, 120});
+    scan.target_gsd_m_per_px = 0.06;
+    scan.coverage_spacing_m = 0.5;
+    std::ofstream(work / "scan.json") << ScanOptionsToJson(scan).dump(2);
   }
   static void TearDownTestSuite() {
     if (std::getenv("KEEP")) return;

@@ -50,6 +50,7 @@ class ScanLoopE2eTest : public ::testing::Test {
     options_->survey.front_overlap = 0.75;
     options_->survey.side_overlap = 0.6;
     options_->survey.margin_footprints = 0.25;
+    options_->survey.oblique = false;  // the nadir lawn-mower: 4-5 times fewer photos
     options_->target_gsd_m_per_px = 0.06;
     options_->max_iterations = 1;
     options_->recon.max_num_features = 512;
@@ -103,7 +104,7 @@ TEST_F(ScanLoopE2eTest, ImprovesCoverageSafelyAndResumesToTheSameFiles) {
   }
   const nlohmann::json report = nlohmann::json::parse(Slurp(whole / "report.json"));
   EXPECT_EQ(report.at("per_iteration").size(), 2u);
-  EXPECT_EQ(report.at("stopped"), result->stopped);
+  EXPECT_EQ(report.at("stopped"), StopReasonName(result->stopped));
   // The coverage split by the ground truth's materials adds up to the whole.
   const nlohmann::json eval = nlohmann::json::parse(Slurp(whole / "iter_01" / "eval.json"));
   ASSERT_GE(eval.at("materials").size(), 2u);
@@ -187,7 +188,7 @@ TEST_F(ScanLoopE2eTest, ImprovesCoverageSafelyAndResumesToTheSameFiles) {
   baseline.baseline_recon = false;
   StatusOr<ScanResult> flown = RunScan(baseline, whole);
   ASSERT_TRUE(flown.ok()) << flown.status().ToString();
-  ASSERT_TRUE(flown->baseline_qgc.has_value()) << flown->baseline_error;
+  ASSERT_TRUE(flown->baseline_qgc.has_value()) << flown->baseline_error.ToString();
   const ScanIteration qgc = *flown->baseline_qgc;
   EXPECT_FALSE(qgc.reconstructed);
   EXPECT_FALSE(fs::exists(whole / "baseline_qgc" / "recon"));
@@ -210,7 +211,7 @@ TEST_F(ScanLoopE2eTest, ImprovesCoverageSafelyAndResumesToTheSameFiles) {
   baseline.baseline_recon = true;
   StatusOr<ScanResult> rebuilt = RunScan(baseline, whole);
   ASSERT_TRUE(rebuilt.ok()) << rebuilt.status().ToString();
-  ASSERT_TRUE(rebuilt->baseline_qgc.has_value()) << rebuilt->baseline_error;
+  ASSERT_TRUE(rebuilt->baseline_qgc.has_value()) << rebuilt->baseline_error.ToString();
   EXPECT_TRUE(rebuilt->baseline_qgc->reconstructed);
   EXPECT_GT(rebuilt->baseline_qgc->points, 0);
   EXPECT_EQ(rebuilt->baseline_qgc->total_photos, qgc.total_photos);

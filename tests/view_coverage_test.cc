@@ -16,8 +16,8 @@
 #include "scanplan/eval/coverage.h"
 #include "scanplan/flight/flight_zone.h"
 #include "scanplan/geometry/drone_pose.h"
+#include "scanplan/geometry/polygon.h"
 #include "scanplan/geometry/primitives.h"
-#include "scanplan/pipeline/scan_loop.h"
 #include "scanplan/viewpoints/plan_views.h"
 
 namespace scanplan {
@@ -80,7 +80,7 @@ CoverageResult PlanAndMeasure(const TriangleMesh& mesh, const Polygon2d& roi = {
   StatusOr<std::unique_ptr<RayCaster>> caster = RayCaster::Build(mesh);
   EXPECT_TRUE(caster.ok());
   if (!caster.ok()) return {};
-  const TriangleMesh part = roi.vertices.empty() ? mesh : ScanTruthInRoi(mesh, roi);
+  const TriangleMesh part = roi.vertices.empty() ? mesh : CropByCentroid(mesh, roi);
   StatusOr<CoverageResult> coverage =
       ComputeCoverage(part, **caster, ViewsOf(planned->plan),
                       CoverageOptions{.target_gsd_m_per_px = 0.01,

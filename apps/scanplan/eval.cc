@@ -8,6 +8,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <limits>
@@ -22,10 +23,11 @@
 #include "scanplan/eval/coverage.h"
 #include "scanplan/eval/eval_json.h"
 #include "scanplan/eval/recon_metrics.h"
+#include "scanplan/flight/flight_zone.h"
 #include "scanplan/geometry/mesh_stats.h"
+#include "scanplan/geometry/polygon.h"
 #include "scanplan/io/colmap_model.h"
 #include "scanplan/io/mesh_io.h"
-#include "scanplan/pipeline/scan_loop.h"
 #include "scanplan/util/timer.h"
 
 namespace scanplan::cli {
@@ -111,23 +113,26 @@ Status RunCoverage(const CoverageArgs& args) {
   ASSIGN_OR_RETURN(const std::vector<CoverageView> views, CoverageViewsFromModel(*model));
   // The scan loop's figure: the part in the ROI, occluded by the whole
   // scene, coverable from positions a flight from --reach-from reaches.
-  ScanOptions scan;
+  Polygon2d roi;
   if (!args.roi.empty()) {
-    ASSIGN_OR_RETURN(scan.roi, ParseRoi(args.roi, "--roi"));
+    ASSIGN_OR_RETURN(roi, ParseRoi(args.roi, "--roi"));
   }
+  Eigen::Vector3d home = Eigen::Vector3d::Zero();
   if (!args.reach_from.empty()) {
     if (args.roi.empty()) {
       return InvalidArgumentError(
           "--reach-from needs --roi: the flights' region is the ROI grown by the scan's margin");
     }
-    ASSIGN_OR_RETURN(scan.home, ParseVector3(args.reach_from, "--reach-from"));
-    scan.clearance_m = args.clearance_m;
+    ASSIGN_OR_RETURN(home, ParseVector3(args.reach_from, "--reach-from"));
   }
   ASSIGN_OR_RETURN(const std::unique_ptr<RayCaster> caster, RayCaster::Build(scene));
-  const TriangleMesh measured = args.roi.empty() ? scene : ScanTruthInRoi(scene, scan.roi);
+  const TriangleMesh measured = args.roi.empty() ? scene : CropByCentroid(scene, roi);
   std::optional<FlightZone> reach;
   if (!args.reach_from.empty()) {
-    StatusOr<FlightZone> zone = ScanTruthZone(scan, scene, *caster);
+    // As a scan's: from the hover over home, the clearance and 1 m up.
+    StatusOr<FlightZone> zone =
+        ScanReachZone(*caster, roi, home + Eigen::Vector3d(0, 0, args.clearance_m + 1.0),
+                      std::min(scene.BoundingBox().min().z(), home.z()), args.clearance_m);
     if (!zone.ok()) return zone.status().WithContext("--reach-from");
     reach.emplace(std::move(zone).value());
   }
@@ -135,7 +140,7 @@ Status RunCoverage(const CoverageArgs& args) {
   const Timer compute_timer;
   ASSIGN_OR_RETURN(const CoverageResult result,
                    ComputeCoverage(measured, *caster, views, options,
-                                   reach ? ScanReachableTest(*reach) : CandidatePositionTest()));
+                                   reach ? ReachableTest(*reach) : PointPredicate()));
   const double compute_s = compute_timer.ElapsedSeconds();
 
   if (!args.labels.empty()) {

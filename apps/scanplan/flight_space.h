@@ -45,7 +45,7 @@ StatusOr<TriangleMesh> ObstaclesOf(const std::variant<TriangleMesh, PointCloud>&
 struct FlightSpace {
   std::unique_ptr<RayCaster> caster;
   std::optional<FreeSpace> free_space;
-  KnownFreePredicate known_free;
+  PointPredicate known_free;
   FlightRegion region;
   FlightZoneOptions zone_options;
 };

@@ -14,12 +14,12 @@
 #include "cli_parse.h"
 #include "command.h"
 #include "flight_space.h"
+#include "scanplan/analysis/planning_obstacles.h"
 #include "scanplan/geometry/raycaster.h"
 #include "scanplan/io/colmap_model.h"
 #include "scanplan/io/mesh_io.h"
 #include "scanplan/io/mission.h"
 #include "scanplan/mission/view_mission.h"
-#include "scanplan/pipeline/scan_loop.h"
 #include "scanplan/recon/free_space.h"
 #include "scanplan/viewpoints/view_plan.h"
 
@@ -35,9 +35,9 @@ struct PlanArgs {
   std::string home;
   std::string roi;
   std::string points;  // a COLMAP model whose points the flight keeps clear of too
-  double point_margin_m = ScanOptions{}.point_margin_m;
-  double edge_extension_m = ScanOptions{}.edge_extension_m;
-  double point_rise_m = ScanOptions{}.point_rise_m;
+  double point_margin_m = PlanningObstacleOptions{}.point_margin_m;
+  double edge_extension_m = PlanningObstacleOptions{}.edge_extension_m;
+  double point_rise_m = PlanningObstacleOptions{}.rise_m;
   FlightSpaceArgs space;
   std::string method = "default";
   std::optional<double> clearance_m;  // default: the views file's
@@ -98,14 +98,14 @@ Status Run(const PlanArgs& args) {
         fmt::format("--point-rise = {} must be >= 0 metres", args.point_rise_m));
   }
   // What the flight keeps the clearance from: the model, and with --points
-  // each of the model's points grown by the margin (scan_loop.h).
+  // each of the model's points grown by the margin (analysis/planning_obstacles.h).
   if (!args.points.empty()) {
     StatusOr<ColmapModel> model = ReadColmapModel(args.points);
     if (!model.ok()) return model.status().WithContext("--points");
-    obstacles = ScanPlanningObstacles(obstacles, *model,
-                                      {.point_margin_m = args.point_margin_m,
-                                       .edge_extension_m = args.edge_extension_m,
-                                       .rise_m = args.point_rise_m});
+    obstacles = PlanningObstacles(obstacles, ModelPointPositions(*model, kObstacleMinTrackLength),
+                                  {.point_margin_m = args.point_margin_m,
+                                   .edge_extension_m = args.edge_extension_m,
+                                   .rise_m = args.point_rise_m});
   }
   ASSIGN_OR_RETURN(const std::unique_ptr<FlightSpace> space,
                    MakeFlightSpace(obstacles, roi, clearance, args.space));
@@ -122,7 +122,7 @@ Status Run(const PlanArgs& args) {
   options.max_flight_time_s = args.max_flight_time_s;
   RETURN_IF_ERROR(options.Check());
   const RayCaster& caster = *space->caster;
-  const KnownFreePredicate& known_free = space->known_free;
+  const PointPredicate& known_free = space->known_free;
 
   ASSIGN_OR_RETURN(ViewMissionResult result,
                    PlanViewMission(caster, plan, home, options, known_free));

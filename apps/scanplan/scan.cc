@@ -22,48 +22,24 @@ namespace {
 
 namespace fs = std::filesystem;
 
-struct ScanArgs {
+// The text inputs that need parsing (or name the bundled scene); every
+// other flag binds to a field of ScanOptions itself.
+struct ScanInputs {
   std::string scene;
   std::string kind = "castle";
   std::string roi;
   std::string home;
   std::string camera = "sim640";
-  double altitude_m = 40.0;
-  std::string survey = "oblique";
-  double gsd_m_per_px = ScanOptions{}.target_gsd_m_per_px;
-  double clearance_m = ScanOptions{}.clearance_m;
-  double point_margin_m = ScanOptions{}.point_margin_m;
-  double edge_extension_m = ScanOptions{}.edge_extension_m;
-  double point_rise_m = ScanOptions{}.point_rise_m;
-  int max_iterations = ScanOptions{}.max_iterations;
-  std::string method = "default";
-  std::string targets = "uncovered";
-  double practical_angle_deg = ScanOptions{}.practical_angle_deg;
-  double min_view_gain = ScanOptions{}.min_view_gain;
-  double hypothesis_weight = ScanOptions{}.hypothesis_weight;
-  double wide_angle_deg = ScanOptions{}.wide_angle_deg;
-  double max_flight_time_s = ScanOptions{}.max_flight_time_s;
-  double target_coverage = ScanOptions{}.target_coverage;
-  double min_coverage_gain = ScanOptions{}.min_coverage_gain;
-  int max_features = ReconOptions{}.max_num_features;
-  bool colmap_matcher = false;
-  bool no_baseline = false;
-  bool baseline_recon = false;
-  bool no_baseline_recon = false;
-  int free_space_closing = RayFreeSpaceOptions{}.closing_cells;
-  int free_space_erosion = ScanOptions{}.free_space.erosion_cells;
-  bool compare_thesis = false;
-  uint64_t seed = 1;
   std::string out = "scan";
 };
 
-Status Run(const ScanArgs& args) {
+Status Run(const ScanInputs& args, ScanOptions options) {
   const fs::path out = args.out;
-  ScanOptions options;
   // Options that cannot work are refused before anything is written.
   ASSIGN_OR_RETURN(options.camera, ParseCamera(args.camera, "--camera"));
-  if (args.gsd_m_per_px > 0.0 && args.clearance_m > 0.0) {
-    RETURN_IF_ERROR(CheckGsdKeepsClearance(options.camera, args.gsd_m_per_px, args.clearance_m));
+  if (options.target_gsd_m_per_px > 0.0 && options.clearance_m > 0.0) {
+    RETURN_IF_ERROR(
+        CheckGsdKeepsClearance(options.camera, options.target_gsd_m_per_px, options.clearance_m));
   }
   // The scene: the given mesh, or the bundled procedural one written into
   // the work folder once.
@@ -80,7 +56,7 @@ Status Run(const ScanArgs& args) {
     options.scene = out / "scene" / (args.kind + ".obj");
     const fs::path sidecar = options.scene.string() + ".scene.json";
     if (!fs::exists(sidecar)) {
-      ASSIGN_OR_RETURN(Scene scene, BuildScene(kind, SceneOptions{.seed = args.seed}));
+      ASSIGN_OR_RETURN(Scene scene, BuildScene(kind, SceneOptions{.seed = options.seed}));
       RETURN_IF_ERROR(WriteObj(scene.mesh, options.scene, ObjWriteOptions{}));
       RETURN_IF_ERROR(WriteFileAtomically(sidecar, SceneInfoToJson(scene.info)));
     }
@@ -103,37 +79,6 @@ Status Run(const ScanArgs& args) {
     return InvalidArgumentError(
         fmt::format("--home is needed: {} has no .scene.json sidecar to suggest one", args.scene));
   }
-
-  options.survey.altitude_m = args.altitude_m;
-  options.survey.front_overlap = 0.75;
-  options.survey.side_overlap = 0.6;
-  // Edge photos of a wider margin look past a procedural scene's ground, where
-  // there is nothing to match.
-  options.survey.margin_footprints = 0.25;
-  options.survey.oblique = args.survey == "oblique";
-  options.target_gsd_m_per_px = args.gsd_m_per_px;
-  options.clearance_m = args.clearance_m;
-  options.point_margin_m = args.point_margin_m;
-  options.edge_extension_m = args.edge_extension_m;
-  options.point_rise_m = args.point_rise_m;
-  options.max_iterations = args.max_iterations;
-  options.method = args.method;
-  options.uncovered_targets = args.targets == "uncovered";
-  options.practical_angle_deg = args.practical_angle_deg;
-  options.min_view_gain = args.min_view_gain;
-  options.hypothesis_weight = args.hypothesis_weight;
-  options.wide_angle_deg = args.wide_angle_deg;
-  options.max_flight_time_s = args.max_flight_time_s;
-  options.target_coverage = args.target_coverage;
-  options.min_coverage_gain = args.min_coverage_gain;
-  options.recon.max_num_features = args.max_features;
-  options.recon.guided_matching = !args.colmap_matcher;
-  options.baseline_qgc = !args.no_baseline;
-  options.baseline_recon = args.baseline_recon && !args.no_baseline_recon;
-  options.free_space.closing_cells = args.free_space_closing;
-  options.free_space.erosion_cells = args.free_space_erosion;
-  options.compare_thesis = args.compare_thesis;
-  options.seed = args.seed;
 
   ASSIGN_OR_RETURN(const ScanResult result, RunScan(options, out));
   std::string table = "iteration  step     seconds\n";  // (r): done by an earlier run
@@ -175,7 +120,7 @@ Status Run(const ScanArgs& args) {
   std::printf("%s", figures.c_str());
   std::printf("scan: %d iteration%s after the survey, %d photos, stopped: %s -> %s\n",
               result.iterations, result.iterations == 1 ? "" : "s", result.photos,
-              result.stopped.c_str(), (out / "report.md").c_str());
+              std::string(StopReasonName(result.stopped)).c_str(), (out / "report.md").c_str());
   return OkStatus();
 }
 
@@ -186,7 +131,11 @@ Command RegisterScan(CLI::App& app) {
       "scan",
       "The automatic scan loop in the simulator: survey, fly, reconstruct, plan views and "
       "flights, fly again; resumes where a killed run stopped");
-  auto args = std::make_shared<ScanArgs>();
+  auto args = std::make_shared<ScanInputs>();
+  auto options = std::make_shared<ScanOptions>();
+  // The command line's one preset of its own: the comparisons run unless
+  // --no-baseline (a library caller opts in).
+  options->baseline_qgc = true;
   sub->add_option(
       "--scene", args->scene,
       "Ground-truth scene mesh (default: the bundled --kind scene, written into --out)");
@@ -197,91 +146,109 @@ Command RegisterScan(CLI::App& app) {
   sub->add_option("--home", args->home, "Take-off point x,y,z (default: the scene's)");
   sub->add_option("--camera", args->camera, "Camera MODEL,W,H,params or a preset")
       ->capture_default_str();
-  sub->add_option("--altitude", args->altitude_m, "Survey altitude, m")->capture_default_str();
-  sub->add_option("--survey", args->survey,
-                  "oblique (a nadir lawn-mower and four 45 degree passes looking N, E, S and W: "
-                  "points on walls, edges and upright parts, which the first flights keep clear "
-                  "of) or nadir (the lawn-mower only, 4-5 times fewer photos)")
+  sub->add_option_function<double>(
+         "--altitude", [options](double altitude) { options->survey.altitude_m = altitude; },
+         "Survey altitude, m")
+      ->default_str(fmt::format("{:g}", *DefaultScanSurvey().altitude_m));
+  sub->add_option_function<std::string>(
+         "--survey",
+         [options](const std::string& survey) { options->survey.oblique = survey == "oblique"; },
+         "oblique (a nadir lawn-mower and four 45 degree passes looking N, E, S and W: "
+         "points on walls, edges and upright parts, which the first flights keep clear "
+         "of) or nadir (the lawn-mower only, 4-5 times fewer photos)")
       ->check(CLI::IsMember({"oblique", "nadir"}))
+      ->default_str("oblique");
+  sub->add_option("--gsd", options->target_gsd_m_per_px, "Target GSD on the model, m/px")
       ->capture_default_str();
-  sub->add_option("--gsd", args->gsd_m_per_px, "Target GSD on the model, m/px")
+  sub->add_option("--clearance", options->clearance_m, "Least distance from the model, m")
       ->capture_default_str();
-  sub->add_option("--clearance", args->clearance_m, "Least distance from the model, m")
-      ->capture_default_str();
-  sub->add_option("--point-margin", args->point_margin_m,
+  sub->add_option("--point-margin", options->point_margin_m,
                   "Flights keep the clearance plus this from every model point, m (0: from the "
                   "preview mesh only)")
       ->capture_default_str();
-  sub->add_option("--edge-extension", args->edge_extension_m,
+  sub->add_option("--edge-extension", options->edge_extension_m,
                   "And that far past the edges of the points (a wall's top row, a roof's last "
                   "row), where the surface goes on, m (0: not past them)")
       ->capture_default_str();
-  sub->add_option("--point-rise", args->point_rise_m,
+  sub->add_option("--point-rise", options->point_rise_m,
                   "And that far over the points that top their neighbours (a wall's points stop "
                   "below its crest), m")
       ->capture_default_str();
-  sub->add_option("--max-iterations", args->max_iterations, "Iterations after the survey")
+  sub->add_option("--max-iterations", options->max_iterations, "Iterations after the survey")
       ->capture_default_str();
-  sub->add_option("--method", args->method, "default or thesis")
+  sub->add_option_function<std::string>(
+         "--method",
+         [options](const std::string& method) {
+           options->method = ParseScanMethod(method).value();
+         },
+         "default or thesis")
       ->check(CLI::IsMember({"default", "thesis"}))
-      ->capture_default_str();
-  sub->add_option("--targets", args->targets,
-                  "deficient (the preview's large triangles) or uncovered (also its small ones "
-                  "the photos so far do not cover: more photos, more coverage)")
+      ->default_str("default");
+  sub->add_option_function<std::string>(
+         "--targets",
+         [options](const std::string& targets) {
+           options->uncovered_targets = targets == "uncovered";
+         },
+         "deficient (the preview's large triangles) or uncovered (also its small ones "
+         "the photos so far do not cover: more photos, more coverage)")
       ->check(CLI::IsMember({"deficient", "uncovered"}))
-      ->capture_default_str();
-  sub->add_option("--min-gain", args->min_view_gain,
+      ->default_str("uncovered");
+  sub->add_option("--min-gain", options->min_view_gain,
                   "The least a view must add to be flown: a fraction of one photo's footprint "
                   "per 3 s of flight (hover and photo; travel counts too)")
       ->capture_default_str();
-  sub->add_option("--hypotheses", args->hypothesis_weight,
+  sub->add_option("--hypotheses", options->hypothesis_weight,
                   "Weight of each target sample's upright and level orientation hypotheses (the "
                   "preview's normals may be off; 0 = off)")
       ->capture_default_str();
-  sub->add_option("--practical-angle", args->practical_angle_deg,
+  sub->add_option("--practical-angle", options->practical_angle_deg,
                   "Views' largest angle from a target's normal, degrees (more: more views, more "
                   "coverage through openings)")
       ->capture_default_str();
-  sub->add_option("--wide-angle", args->wide_angle_deg,
+  sub->add_option("--wide-angle", options->wide_angle_deg,
                   "A target with fewer than two flyable views within the practical angle takes "
                   "them from this wider cone: walls seen only through a doorway, degrees (at or "
                   "below --practical-angle: off)")
       ->capture_default_str();
-  sub->add_option("--max-flight-time-s", args->max_flight_time_s, "Battery: longest flight, s")
+  sub->add_option("--max-flight-time-s", options->max_flight_time_s, "Battery: longest flight, s")
       ->capture_default_str();
-  sub->add_option("--target-coverage", args->target_coverage,
+  sub->add_option("--target-coverage", options->target_coverage,
                   "Stop when this fraction of the coverable surface is covered")
       ->capture_default_str();
-  sub->add_option("--min-coverage-gain", args->min_coverage_gain,
+  sub->add_option("--min-coverage-gain", options->min_coverage_gain,
                   "Stop when an iteration newly covers less than this fraction of the coverable "
                   "surface")
       ->capture_default_str();
-  sub->add_option("--max-features", args->max_features, "SIFT features per photo (COLMAP)")
+  sub->add_option("--max-features", options->recon.max_num_features,
+                  "SIFT features per photo (COLMAP)")
       ->capture_default_str();
-  sub->add_flag("--colmap-matcher", args->colmap_matcher,
-                "Match with COLMAP's brute-force matcher, not the pose-guided one (features near "
-                "the epipolar line the known poses predict)");
-  sub->add_option("--free-space-closing", args->free_space_closing,
+  sub->add_flag_callback(
+      "--colmap-matcher", [options] { options->recon.guided_matching = false; },
+      "Match with COLMAP's brute-force matcher, not the pose-guided one (features near "
+      "the epipolar line the known poses predict)");
+  sub->add_option("--free-space-closing", options->free_space.closing_cells,
                   "Known free space: closing of the lines of sight, cells of 0.5 m")
       ->capture_default_str();
-  sub->add_option("--free-space-erosion", args->free_space_erosion,
+  sub->add_option("--free-space-erosion", options->free_space.erosion_cells,
                   "Known free space: margin from points and unseen space, cells of 0.5 m")
       ->capture_default_str();
-  sub->add_flag("--compare-thesis", args->compare_thesis,
+  sub->add_flag("--compare-thesis", options->compare_thesis,
                 "Also run the loop with the thesis's choices from the same survey (in OUT/thesis)");
-  sub->add_flag("--no-baseline", args->no_baseline,
-                "Skip the baselines (the QGroundControl-like survey + structure scan with as many "
-                "photos, and the strong double grid + obliques + rings swept in density)");
-  sub->add_flag("--baseline-recon", args->baseline_recon,
+  sub->add_flag_callback(
+      "--no-baseline", [options] { options->baseline_qgc = false; },
+      "Skip the baselines (the QGroundControl-like survey + structure scan with as many "
+      "photos, and the strong double grid + obliques + rings swept in density)");
+  sub->add_flag("--baseline-recon", options->baseline_recon,
                 "Also reconstruct the QGroundControl-like baseline with COLMAP (its accuracy and "
                 "completeness; as long again as the loop's reconstructions)");
-  sub->add_flag("--no-baseline-recon", args->no_baseline_recon,
-                "Do not reconstruct the baseline (the default; kept for scripts)");
-  sub->add_option("--seed", args->seed, "Seed of the scene and the planners")
+  sub->add_flag_callback(
+      "--no-baseline-recon", [options] { options->baseline_recon = false; },
+      "Do not reconstruct the baseline (the default; kept for scripts)");
+  sub->add_option("--seed", options->seed, "Seed of the scene and the planners")
       ->capture_default_str();
   sub->add_option("--out", args->out, "Work folder (resumed when it exists)")
       ->capture_default_str();
-  return {.name = "scan", .app = sub, .run = [args] { return Run(*args); }};
+  return {.name = "scan", .app = sub, .run = [args, options] { return Run(*args, *options); }};
 }
 
 }  // namespace scanplan::cli

@@ -171,7 +171,7 @@ Status Run(const ViewsArgs& args) {
   // (plan's zone: the same region, heights, clearance and free space).
   std::unique_ptr<FlightSpace> space;
   std::optional<FlightZone> zone;
-  CandidatePredicate flyable;
+  PointPredicate flyable;
   if (home) {
     if (flight_roi.vertices.empty() && roi.vertices.empty()) {
       return InvalidArgumentError(

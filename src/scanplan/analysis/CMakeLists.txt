@@ -1,3 +1,3 @@
 scanplan_module(analysis
-  DEPS recon sim io geometry util
+  DEPS geometry util
   LIBS CGAL::CGAL nanoflann::nanoflann OpenMP::OpenMP_CXX)

@@ -1,3 +1,3 @@
 scanplan_module(clustering
-  DEPS analysis recon sim io geometry util
+  DEPS geometry util
   LIBS nanoflann::nanoflann)

@@ -63,7 +63,7 @@ StatusOr<std::vector<PreparedView>> PrepareViews(std::span<const CoverageView> v
 bool CoverableByTest(const SurfaceSample& sample, const Eigen::Vector3d& lifted,
                      std::span<const Eigen::Vector3d> cap_about_z, double distance_m,
                      double floor_z, double clearance_m, const RayCaster& caster,
-                     const CandidatePositionTest& allowed) {
+                     const PointPredicate& allowed) {
   const Eigen::Quaterniond z_to_normal =
       Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitZ(), sample.normal);
   for (const Eigen::Vector3d& direction_about_z : cap_about_z) {
@@ -179,7 +179,7 @@ StatusOr<CoverageResult> ComputeCoverage(const TriangleMesh& mesh,
 StatusOr<CoverageResult> ComputeCoverage(const TriangleMesh& mesh, const RayCaster& caster,
                                          std::span<const CoverageView> views,
                                          const CoverageOptions& options,
-                                         const CandidatePositionTest& allowed) {
+                                         const PointPredicate& allowed) {
   RETURN_IF_ERROR(options.Check());
   RETURN_IF_ERROR(mesh.Validate());
   const double total_area = mesh.SurfaceArea();

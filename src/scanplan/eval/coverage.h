@@ -71,6 +71,7 @@
 
 #include "scanplan/geometry/camera.h"
 #include "scanplan/geometry/mesh.h"
+#include "scanplan/geometry/point_predicate.h"
 #include "scanplan/geometry/raycaster.h"
 #include "scanplan/geometry/sampling.h"
 #include "scanplan/geometry/transform.h"
@@ -201,13 +202,11 @@ StatusOr<std::vector<CoverageView>> CoverageViewsFromMission(const Mission& miss
 // it" (FlightZone::ReachableCellFor on the ground truth, keeping the
 // clearance): a surface that only positions no safe flight gets to could
 // see (the temple's rooms behind a 3 m arch, with 2 m clearance) is not
-// coverable. Called from several OpenMP threads: thread-safe and
-// deterministic.
-using CandidatePositionTest = std::function<bool(const Eigen::Vector3d& position_in_enu)>;
+// coverable. Thread-safe and deterministic (geometry/point_predicate.h).
 StatusOr<CoverageResult> ComputeCoverage(const TriangleMesh& mesh, const RayCaster& caster,
                                          std::span<const CoverageView> views,
                                          const CoverageOptions& options,
-                                         const CandidatePositionTest& allowed = {});
+                                         const PointPredicate& allowed = {});
 
 // As above, building the ray caster from `mesh` first (its errors are
 // returned as they are).

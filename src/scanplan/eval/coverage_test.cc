@@ -314,7 +314,7 @@ TEST(CoverageTest, AllowedPositionLimitsTheCandidates) {
   const CoverageResult open = Compute(Cube(), {ViewOfPlusX(0.0)});
   // Bottom: below the lowest vertex; the other five faces are coverable.
   EXPECT_EQ(open.num_coverable, 500);
-  const CandidatePositionTest west_only = [](const Eigen::Vector3d& p) { return p.x() <= 0.0; };
+  const PointPredicate west_only = [](const Eigen::Vector3d& p) { return p.x() <= 0.0; };
   const TriangleMesh cube = Cube();
   const std::unique_ptr<RayCaster> caster = RayCaster::Build(cube).value();
   const std::vector<CoverageView> near_view = {ViewOfPlusX(0.0)};

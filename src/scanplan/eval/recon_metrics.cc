@@ -103,13 +103,6 @@ Status ReconMetricsOptions::Check() const {
   return OkStatus();
 }
 
-std::vector<Eigen::Vector3d> ModelPointPositions(const ColmapModel& model) {
-  std::vector<Eigen::Vector3d> positions;
-  positions.reserve(model.points3d.size());
-  for (const auto& [id, point] : model.points3d) positions.push_back(point.xyz);
-  return positions;
-}
-
 StatusOr<ReconMetrics> EvaluatePoints(const TriangleMesh& truth,
                                       std::span<const Eigen::Vector3d> points,
                                       const ReconMetricsOptions& options) {

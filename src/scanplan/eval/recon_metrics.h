@@ -72,9 +72,6 @@ struct ReconMetrics {
   double truth_area_m2 = 0.0;
 };
 
-// The positions of a COLMAP model's 3D points, in the model's order.
-std::vector<Eigen::Vector3d> ModelPointPositions(const ColmapModel& model);
-
 // Accuracy and completeness of reconstructed points against `truth`.
 // Errors (INVALID_ARGUMENT): options.Check(); a truth mesh without
 // triangles or area; no points ("reconstruction has no points"); a

@@ -90,7 +90,7 @@ bool FlightZone::InRegion(const Eigen::Vector3d& point) const {
 StatusOr<FlightZone> FlightZone::Build(const RayCaster& caster, const FlightRegion& region,
                                        const Eigen::Vector3d& home_in_enu,
                                        const FlightZoneOptions& options,
-                                       KnownFreePredicate known_free) {
+                                       PointPredicate known_free) {
   RETURN_IF_ERROR(options.Check());
   RETURN_IF_ERROR(ValidateRoi(region.roi).WithContext("FlightZone: ROI"));
   if (!(std::isfinite(region.z_min_m) && std::isfinite(region.z_max_m) &&
@@ -361,6 +361,21 @@ Leg FlightZone::PlanLeg(const Eigen::Vector3d& a, const Eigen::Vector3d& b, Sear
     leg.length_m += (leg.points[i] - leg.points[i - 1]).norm();
   }
   return leg;
+}
+
+double FlightRegionMarginM(double clearance_m) { return 2.0 * clearance_m + 5.0; }
+
+StatusOr<FlightZone> ScanReachZone(const RayCaster& caster, const Polygon2d& roi,
+                                   const Eigen::Vector3d& hover, double z_min_m,
+                                   double clearance_m) {
+  const FlightRegion region{.roi = FlightRegionAround(roi, hover, FlightRegionMarginM(clearance_m)),
+                            .z_min_m = z_min_m,
+                            .z_max_m = kFlightCeilingM};
+  return FlightZone::Build(caster, region, hover, FlightZoneOptions{.clearance_m = clearance_m});
+}
+
+PointPredicate ReachableTest(const FlightZone& zone) {
+  return [&zone](const Eigen::Vector3d& p) { return zone.ReachableCellFor(p).has_value(); };
 }
 
 }  // namespace scanplan

@@ -32,6 +32,7 @@
 
 #include "scanplan/flight/path_search.h"
 #include "scanplan/flight/voxel_grid.h"
+#include "scanplan/geometry/point_predicate.h"
 #include "scanplan/geometry/polygon.h"
 #include "scanplan/geometry/raycaster.h"
 #include "scanplan/util/status.h"
@@ -67,11 +68,6 @@ struct FlightRegion {
 // edge, views of the outer faces of walls near the ROI's edge, which are
 // seen from outside it). margin_m >= 0.
 Polygon2d FlightRegionAround(const Polygon2d& roi, const Eigen::Vector3d& home, double margin_m);
-
-// "Is this world point known to be free space?", e.g. recon's
-// KnownFreeSpace::IsKnownFree. Called from several OpenMP threads at once:
-// it must be thread-safe and deterministic.
-using KnownFreePredicate = std::function<bool(const Eigen::Vector3d& point_in_enu)>;
 
 // Cell labels of FlightZone::grid().
 enum class ZoneCell : uint8_t {
@@ -121,7 +117,7 @@ class FlightZone {
   static StatusOr<FlightZone> Build(const RayCaster& caster, const FlightRegion& region,
                                     const Eigen::Vector3d& home_in_enu,
                                     const FlightZoneOptions& options = {},
-                                    KnownFreePredicate known_free = nullptr);
+                                    PointPredicate known_free = nullptr);
 
   // Labels are ZoneCell values.
   const VoxelGrid& grid() const { return grid_; }
@@ -180,7 +176,7 @@ class FlightZone {
   const RayCaster* caster_ = nullptr;
   FlightRegion region_;
   FlightZoneOptions options_;
-  KnownFreePredicate known_free_;
+  PointPredicate known_free_;
   VoxelGrid grid_;
   // The distance field, thresholded: 1 for a safe cell whose centre is at
   // least clearance_m + half its diagonal from the mesh (every point of it
@@ -190,5 +186,26 @@ class FlightZone {
   int64_t num_safe_cells_ = 0;
   int64_t num_reachable_cells_ = 0;
 };
+
+// The flights' ceiling, ENU metres (the usual legal limit over the ground).
+inline constexpr double kFlightCeilingM = 120.0;
+
+// How far a scan's flight region reaches past its ROI (FlightRegionAround's
+// margin_m): two clearances and 5 m, room to round a wall at the clearance.
+double FlightRegionMarginM(double clearance_m);
+
+// Where a scan's flights from `hover` go among `caster`'s mesh: the region
+// FlightRegionAround(roi, hover, FlightRegionMarginM(clearance_m)) from
+// z_min_m up to kFlightCeilingM, keeping clearance_m. What "a flight
+// reaches it" means when a surface's coverability is judged (the rooms
+// behind a narrow arch are not coverable). `caster` must outlive the zone.
+// Errors: FlightZone::Build's.
+StatusOr<FlightZone> ScanReachZone(const RayCaster& caster, const Polygon2d& roi,
+                                   const Eigen::Vector3d& hover, double z_min_m,
+                                   double clearance_m);
+
+// "Does a flight from the zone's home reach this point?"
+// (FlightZone::ReachableCellFor). The zone must outlive the predicate.
+PointPredicate ReachableTest(const FlightZone& zone);
 
 }  // namespace scanplan

@@ -178,7 +178,7 @@ TEST(FlightZoneTest, OpenSpaceLegIsStraight) {
 
 TEST(FlightZoneTest, KnownFreePredicateLimitsTheZone) {
   const auto caster = Caster(MakeBox({18, 8, 0}, {19, 9, 1}));
-  const KnownFreePredicate west = [](const Eigen::Vector3d& p) { return p.x() < 12; };
+  const PointPredicate west = [](const Eigen::Vector3d& p) { return p.x() < 12; };
   StatusOr<FlightZone> zone = FlightZone::Build(*caster, kRegion, {1, 1, 1}, kOptions, west);
   ASSERT_TRUE(zone.ok()) << zone.status().ToString();
   EXPECT_EQ(zone->num_safe_cells(), 24 * 20 * 20);  // x < 12: 24 columns of cells

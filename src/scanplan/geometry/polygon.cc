@@ -286,4 +286,20 @@ std::vector<LineInterval> ClipLine(const Polygon2d& polygon, const Eigen::Vector
   return MergeIntervals(std::move(intervals));
 }
 
+TriangleMesh CropByCentroid(const TriangleMesh& mesh, const Polygon2d& polygon) {
+  TriangleMesh part = mesh;
+  part.triangles.clear();
+  part.triangle_materials.clear();
+  for (size_t t = 0; t < mesh.triangles.size(); ++t) {
+    const Eigen::Vector3i& f = mesh.triangles[t];
+    const Eigen::Vector3d centroid =
+        (mesh.positions[f[0]] + mesh.positions[f[1]] + mesh.positions[f[2]]) / 3.0;
+    if (!Contains(polygon, centroid.head<2>())) continue;
+    part.triangles.push_back(f);
+    if (!mesh.triangle_materials.empty())
+      part.triangle_materials.push_back(mesh.triangle_materials[t]);
+  }
+  return part;
+}
+
 }  // namespace scanplan

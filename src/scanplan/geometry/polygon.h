@@ -15,6 +15,7 @@
 #include <utility>
 #include <vector>
 
+#include "scanplan/geometry/mesh.h"
 #include "scanplan/util/status.h"
 
 namespace scanplan {
@@ -108,5 +109,10 @@ std::vector<LineInterval> ClipLine(const Polygon2d& polygon, const Eigen::Vector
 // ones merged (gaps <= `merge_gap` closed). Pure helper for clipping.
 std::vector<LineInterval> MergeIntervals(std::vector<LineInterval> intervals,
                                          double merge_gap = 0.0);
+
+// The triangles of `mesh` whose centroid (x, y) lies inside `polygon`, with
+// their materials; every vertex is kept, so indices stay valid. What a scan
+// measures of a scene whose ground reaches far past its ROI.
+TriangleMesh CropByCentroid(const TriangleMesh& mesh, const Polygon2d& polygon);
 
 }  // namespace scanplan

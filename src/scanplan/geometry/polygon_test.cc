@@ -7,6 +7,8 @@
 #include <cmath>
 #include <limits>
 
+#include "scanplan/geometry/primitives.h"
+
 namespace scanplan {
 namespace {
 
@@ -216,6 +218,21 @@ TEST(PolygonTest, MergeIntervals) {
   EXPECT_EQ(MergeIntervals({{.t_begin = 0, .t_end = 1}, {.t_begin = 2, .t_end = 3}}, 1.0).size(),
             1u);
   EXPECT_TRUE(MergeIntervals({}).empty());
+}
+
+TEST(CropByCentroidTest, KeepsTheTrianglesWhoseCentroidIsInside) {
+  // A 10 m cube and an ROI up to x = 5: the x = 0 face (2 triangles), the
+  // x = 10 face (none), and of each other face the triangle whose centroid
+  // is at x = 10/3 (not 20/3): 6 triangles of 50 m^2, 300 m^2.
+  const TriangleMesh box = MakeBox(Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(10, 10, 10));
+  const TriangleMesh part = CropByCentroid(box, Polygon2d::Rectangle(-1, -1, 5, 11));
+  EXPECT_EQ(part.triangles.size(), 6u);
+  EXPECT_NEAR(part.SurfaceArea(), 300.0, 1e-9);
+  EXPECT_EQ(part.positions.size(), box.positions.size());
+  EXPECT_TRUE(part.Validate().ok());
+  EXPECT_EQ(CropByCentroid(box, Polygon2d::Rectangle(20, 20, 30, 30)).triangles.size(), 0u);
+  EXPECT_EQ(CropByCentroid(box, Polygon2d::Rectangle(-1, -1, 11, 11)).triangles.size(),
+            box.triangles.size());
 }
 
 }  // namespace

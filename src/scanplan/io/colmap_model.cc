@@ -1217,4 +1217,13 @@ Status WriteColmapModel(const ColmapModel& model, const fs::path& dir, ColmapFor
   return WriteFilesAtomically(files);
 }
 
+std::vector<Eigen::Vector3d> ModelPointPositions(const ColmapModel& model, int min_track_length) {
+  std::vector<Eigen::Vector3d> positions;
+  positions.reserve(model.points3d.size());
+  for (const auto& [id, point] : model.points3d) {
+    if (static_cast<int>(point.track.size()) >= min_track_length) positions.push_back(point.xyz);
+  }
+  return positions;
+}
+
 }  // namespace scanplan

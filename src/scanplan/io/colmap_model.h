@@ -274,4 +274,9 @@ StatusOr<ColmapModel> ReadColmapModelBinary(const std::filesystem::path& dir);
 Status WriteColmapModel(const ColmapModel& model, const std::filesystem::path& dir,
                         ColmapFormat format);
 
+// The positions of a model's 3D points seen in at least min_track_length
+// photos (0: all), in the model's order.
+std::vector<Eigen::Vector3d> ModelPointPositions(const ColmapModel& model,
+                                                 int min_track_length = 0);
+
 }  // namespace scanplan

@@ -966,5 +966,24 @@ TEST_F(ColmapModelTest, RecordsIterateInInsertionOrder) {
   EXPECT_DOUBLE_EQ(model.MeanReprojectionError(), (0.5 + 1.0 / 3.0 - 1.0) / 3.0);
 }
 
+TEST(ModelPointPositionsTest, KeepsThePointsSeenOftenEnoughInTheModelsOrder) {
+  // Points seen by 3, 2 and 5 photos: all three, or those seen 3+ times.
+  ColmapModel model;
+  const std::vector<std::pair<Eigen::Vector3d, int>> points = {
+      {{5, 5, 15}, 3}, {{5, 5, 25}, 2}, {{31, 5, 8}, 5}};
+  uint64_t id = 7;
+  for (const auto& [xyz, views] : points) {
+    ColmapPoint3d point{.point3d_id = id++, .xyz = xyz};
+    for (int k = 0; k < views; ++k)
+      point.track.push_back({.image_id = static_cast<uint32_t>(k + 1)});
+    ASSERT_TRUE(model.AddPoint3d(point).ok());
+  }
+  EXPECT_EQ(ModelPointPositions(model).size(), 3u);
+  const std::vector<Eigen::Vector3d> often = ModelPointPositions(model, 3);
+  ASSERT_EQ(often.size(), 2u);
+  EXPECT_EQ(often[0], Eigen::Vector3d(5, 5, 15));
+  EXPECT_EQ(often[1], Eigen::Vector3d(31, 5, 8));
+}
+
 }  // namespace
 }  // namespace scanplan

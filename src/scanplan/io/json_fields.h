@@ -7,7 +7,10 @@
 #include <fmt/format.h>
 
 #include <Eigen/Core>
+#include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <initializer_list>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
@@ -94,6 +97,40 @@ class FieldReader {
     const Eigen::Vector3d v(value[0].get<double>(), value[1].get<double>(), value[2].get<double>());
     if (!v.allFinite()) Fail(Path(key), "must be finite");
     return v;
+  }
+
+  // A number or null (nullopt); missing fails.
+  std::optional<double> NumberOrNull(const char* key) {
+    if (object_.is_object() && object_.contains(key) && object_.at(key).is_null()) {
+      return std::nullopt;
+    }
+    return Number(key);
+  }
+
+  // A non-negative integer up to 2^64 - 1; missing fails.
+  uint64_t UInt64(const char* key) {
+    if (!Has(key)) {
+      Fail(Path(key), "is missing");
+      return 0;
+    }
+    const nlohmann::ordered_json& value = object_.at(key);
+    if (!value.is_number_unsigned()) {
+      Fail(Path(key), fmt::format("must be a non-negative integer, not {}", value.dump()));
+      return 0;
+    }
+    return value.get<uint64_t>();
+  }
+
+  // Fails naming the first key of the object not in `known` (a misspelt
+  // field, or a file from a newer version).
+  void RejectUnknown(std::initializer_list<std::string_view> known) {
+    if (!object_.is_object()) return;
+    for (const auto& [key, value] : object_.items()) {
+      if (std::find(known.begin(), known.end(), key) == known.end()) {
+        Fail(Path(key.c_str()), "is not a known field");
+        return;
+      }
+    }
   }
 
   const nlohmann::ordered_json& Child(const char* key) const { return object_.at(key); }

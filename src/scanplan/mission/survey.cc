@@ -255,6 +255,40 @@ ordered_json SurveyOptionsJson(const SurveyOptions& o) {
                       {"max_photos", o.max_photos}};
 }
 
+StatusOr<SurveyOptions> SurveyOptionsFromJson(const ordered_json& json, const std::string& path,
+                                              std::string_view source) {
+  FieldReader r(json, path, source);
+  r.RejectUnknown({"altitude_m", "gsd_m_per_px", "front_overlap", "side_overlap", "ground_height_m",
+                   "speed_mps", "sweep_heading_deg", "margin_footprints", "oblique",
+                   "oblique_pitch_deg", "orbit", "orbit_radius_m", "orbit_pitch_deg",
+                   "min_altitude_m", "max_altitude_m", "max_photos"});
+  auto flag = [&r](const char* key) {
+    if (!r.Has(key)) r.Fail(r.Path(key), "is missing");
+    return r.Bool(key, false);
+  };
+  SurveyOptions o;
+  o.altitude_m = r.NumberOrNull("altitude_m");
+  o.gsd_m_per_px = r.NumberOrNull("gsd_m_per_px");
+  o.front_overlap = r.Number("front_overlap");
+  o.side_overlap = r.Number("side_overlap");
+  o.ground_height_m = r.Number("ground_height_m");
+  o.speed_mps = r.Number("speed_mps");
+  o.sweep_heading_deg = r.NumberOrNull("sweep_heading_deg");
+  o.margin_footprints = r.Number("margin_footprints");
+  o.oblique = flag("oblique");
+  o.oblique_pitch_deg = r.Number("oblique_pitch_deg");
+  o.orbit = flag("orbit");
+  o.orbit_radius_m = r.NumberOrNull("orbit_radius_m");
+  o.orbit_pitch_deg = r.NumberOrNull("orbit_pitch_deg");
+  o.min_altitude_m = r.Number("min_altitude_m");
+  o.max_altitude_m = r.Number("max_altitude_m");
+  if (!r.Has("max_photos")) r.Fail(r.Path("max_photos"), "is missing");
+  o.max_photos = r.Int("max_photos", 0);
+  RETURN_IF_ERROR(r.status());
+  RETURN_IF_ERROR(o.Check().WithContext(fmt::format("{}: {}", source, path)));
+  return o;
+}
+
 namespace {
 
 Status NotFinite(const char* field, double value) {

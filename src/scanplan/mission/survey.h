@@ -45,6 +45,8 @@
 #include <Eigen/Core>
 #include <nlohmann/json.hpp>
 #include <optional>
+#include <string>
+#include <string_view>
 
 #include "scanplan/geometry/camera.h"
 #include "scanplan/geometry/polygon.h"
@@ -154,5 +156,10 @@ double MinimumWidthHeadingDeg(const Polygon2d& roi);
 // mission's metadata, and the scan loop's record of what a work folder was
 // started with.
 nlohmann::ordered_json SurveyOptionsJson(const SurveyOptions& options);
+// The inverse: the options of SurveyOptionsJson's form at JSON path `path`
+// of `source` (messages). Errors (INVALID_ARGUMENT naming the field): a
+// missing, unknown or mistyped field, and SurveyOptions::Check's.
+StatusOr<SurveyOptions> SurveyOptionsFromJson(const nlohmann::ordered_json& json,
+                                              const std::string& path, std::string_view source);
 
 }  // namespace scanplan

@@ -56,7 +56,7 @@ Status ViewMissionOptions::Check() const {
 StatusOr<ViewMissionResult> PlanViewMission(const RayCaster& caster, const ViewPlan& plan,
                                             const Eigen::Vector3d& home_in_enu,
                                             const ViewMissionOptions& options,
-                                            KnownFreePredicate known_free,
+                                            PointPredicate known_free,
                                             const ProgressCallback& progress) {
   RETURN_IF_ERROR(options.Check());
   Timer timer;

@@ -98,7 +98,7 @@ struct ViewMissionResult {
 StatusOr<ViewMissionResult> PlanViewMission(const RayCaster& caster, const ViewPlan& plan,
                                             const Eigen::Vector3d& home_in_enu,
                                             const ViewMissionOptions& options,
-                                            KnownFreePredicate known_free = nullptr,
+                                            PointPredicate known_free = nullptr,
                                             const ProgressCallback& progress = {});
 
 // The same in a flight zone built already (FlightZone::Build with

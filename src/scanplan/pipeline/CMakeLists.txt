@@ -1,3 +1,3 @@
 scanplan_module(pipeline
-  DEPS eval mission tour flight viewpoints clustering analysis recon sim io geometry util
+  DEPS eval mission flight viewpoints analysis recon sim io geometry util
   LIBS nlohmann_json::nlohmann_json)

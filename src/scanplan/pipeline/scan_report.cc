@@ -42,16 +42,12 @@ Eigen::AlignedBox3d SceneBox(const TriangleMesh& scene, const Polygon2d& roi) {
   return box;
 }
 
-// Coverage of `part` (the ground truth in the ROI) by the photos of
-// `poses`, occluded by the whole scene.
-StatusOr<CoverageResult> CoverageOf(const ScanOptions& options, const TriangleMesh& part,
-                                    const Renderer& renderer, const FlightZone& reach,
-                                    const fs::path& poses) {
+// The scan's coverage figure (pipeline/scan_coverage.h) of the photos of
+// `poses`.
+StatusOr<CoverageResult> CoverageOf(const ScanCoverage& coverage, const fs::path& poses) {
   ASSIGN_OR_RETURN(const ColmapModel model, ReadColmapModel(poses));
   ASSIGN_OR_RETURN(const std::vector<CoverageView> views, CoverageViewsFromModel(model));
-  const CoverageOptions coverage_options = ScanCoverageOptions(options);
-  return ComputeCoverage(part, renderer.ray_caster(), views, coverage_options,
-                         ScanReachableTest(reach));
+  return coverage.Measure(views);
 }
 
 Status WriteFigure(const Image& image, const fs::path& path) {
@@ -240,7 +236,7 @@ std::string StrongBaselineSection(const ScanResult& result) {
 }
 
 Status WriteScanReport(const ScanOptions& options, const ScanResult& result, const fs::path& work,
-                       const Renderer& renderer) {
+                       const Renderer& renderer, const ScanCoverage& coverage) {
   if (result.per_iteration.empty()) {
     return FailedPreconditionError(
         fmt::format("{}: no iteration finished, nothing to report", work.string()));
@@ -252,18 +248,17 @@ Status WriteScanReport(const ScanOptions& options, const ScanResult& result, con
     return InternalError(fmt::format("{}: cannot create: {}", figures.string(), error.message()));
   }
   const TriangleMesh& scene = renderer.scene();
-  const TriangleMesh part = ScanTruthInRoi(scene, options.roi);
+  const TriangleMesh& part = coverage.truth_in_roi();
   const Eigen::AlignedBox3d box = SceneBox(scene, options.roi);
   const int last = result.per_iteration.back().iteration;
-  ASSIGN_OR_RETURN(const FlightZone reach, ScanTruthZone(options, scene, renderer.ray_caster()));
 
   // ---- Coverage figures: after the survey, and after the last iteration.
   FigureViewOptions se{.azimuth_deg = 135.0, .elevation_deg = 35.0};
   FigureViewOptions nw{.azimuth_deg = 315.0, .elevation_deg = 35.0};
   FigureViewOptions top{.azimuth_deg = 0.0, .elevation_deg = 90.0};
   {
-    ASSIGN_OR_RETURN(const CoverageResult survey, CoverageOf(options, part, renderer, reach,
-                                                             ScanIterationDir(work, 0) / "poses"));
+    ASSIGN_OR_RETURN(const CoverageResult survey,
+                     CoverageOf(coverage, ScanIterationDir(work, 0) / "poses"));
     RETURN_IF_ERROR(CoverageFigures(
         survey, box,
         fmt::format("after the survey: {} photos", result.per_iteration[0].total_photos), figures,
@@ -271,9 +266,8 @@ Status WriteScanReport(const ScanOptions& options, const ScanResult& result, con
   }
   std::vector<MaterialCoverage> by_material;
   if (last > 0) {
-    ASSIGN_OR_RETURN(
-        const CoverageResult final_coverage,
-        CoverageOf(options, part, renderer, reach, ScanIterationDir(work, last) / "poses"));
+    ASSIGN_OR_RETURN(const CoverageResult final_coverage,
+                     CoverageOf(coverage, ScanIterationDir(work, last) / "poses"));
     by_material = CoverageByMaterial(final_coverage, part);
     RETURN_IF_ERROR(CoverageFigures(final_coverage, box,
                                     fmt::format("after iteration {}: {} photos", last,
@@ -350,9 +344,10 @@ Status WriteScanReport(const ScanOptions& options, const ScanResult& result, con
       "{} photos in {} iteration{} after the survey; stopped: {}. Coverage of the coverable "
       "surface at {:g} m/px: **{} %** (target {} %). Method: {}{}; views up to {:g} degrees "
       "from a target's normal{}.\n\n",
-      result.photos, result.iterations, result.iterations == 1 ? "" : "s", result.stopped,
-      options.target_gsd_m_per_px, Percent(final_it.covered_of_coverable),
-      Percent(options.target_coverage), options.method,
+      result.photos, result.iterations, result.iterations == 1 ? "" : "s",
+      StopReasonName(result.stopped), options.target_gsd_m_per_px,
+      Percent(final_it.covered_of_coverable), Percent(options.target_coverage),
+      ScanMethodName(options.method),
       options.uncovered_targets ? "; targets: the preview's large triangles and those not covered"
                                 : "",
       options.practical_angle_deg,
@@ -431,7 +426,8 @@ Status WriteScanReport(const ScanOptions& options, const ScanResult& result, con
       }
       return row;
     };
-    std::vector<Row> rows = {loop_row("scanplan (" + options.method + ")", result.per_iteration)};
+    std::vector<Row> rows = {loop_row(fmt::format("scanplan ({})", ScanMethodName(options.method)),
+                                      result.per_iteration)};
     if (result.thesis) {
       rows.push_back(
           loop_row(fmt::format("thesis method ({} iteration{})", result.thesis->iterations,
@@ -526,11 +522,11 @@ Status WriteScanReport(const ScanOptions& options, const ScanResult& result, con
     }
   }
   md += StrongBaselineSection(result);
-  for (const auto& [what, error] : {std::pair<std::string, std::string>{
-                                        "The QGroundControl-like baseline", result.baseline_error},
-                                    {"The strong baseline", result.baseline_pro_error},
-                                    {"The thesis method's loop", result.thesis_error}}) {
-    if (!error.empty()) md += fmt::format("**{} failed:** {}\n\n", what, error);
+  for (const auto& [what, error] : {std::pair<const char*, const Status*>{
+                                        "The QGroundControl-like baseline", &result.baseline_error},
+                                    {"The strong baseline", &result.baseline_pro_error},
+                                    {"The thesis method's loop", &result.thesis_error}}) {
+    if (!error->ok()) md += fmt::format("**{} failed:** {}\n\n", what, error->ToString());
   }
   md += "## Figures\n\n";
   md += "![coverage against iteration](figures/coverage_vs_iteration.png)\n\n";

@@ -13,7 +13,9 @@
 
 #include <filesystem>
 
-#include "scanplan/pipeline/scan_loop.h"
+#include "scanplan/pipeline/scan_coverage.h"
+#include "scanplan/pipeline/scan_options.h"
+#include "scanplan/pipeline/scan_steps.h"
 #include "scanplan/sim/renderer.h"
 #include "scanplan/util/status.h"
 
@@ -21,10 +23,11 @@ namespace scanplan {
 
 // Writes report.md and figures/ for `result` into `work` (a folder RunScan
 // filled), reading the missions and poses of its iterations. `renderer`
-// renders the ground truth (options.scene). Files are written atomically;
+// renders the ground truth (options.scene), `coverage` measures it. Files are written atomically;
 // an existing report is replaced. Errors: a missing or unreadable file of
 // the work folder (named), a figure's rendering error.
 Status WriteScanReport(const ScanOptions& options, const ScanResult& result,
-                       const std::filesystem::path& work, const Renderer& renderer);
+                       const std::filesystem::path& work, const Renderer& renderer,
+                       const ScanCoverage& coverage);
 
 }  // namespace scanplan

@@ -24,7 +24,9 @@
 #include "scanplan/io/json_fields.h"
 #include "scanplan/io/mesh_io.h"
 #include "scanplan/io/mission.h"
-#include "scanplan/pipeline/scan_loop.h"
+#include "scanplan/pipeline/scan_coverage.h"
+#include "scanplan/pipeline/scan_options.h"
+#include "scanplan/pipeline/scan_steps.h"
 #include "scanplan/viewpoints/view_plan.h"
 
 namespace scanplan {
@@ -53,51 +55,10 @@ ordered_json Vec(const Eigen::Vector3d& v) {
   return ordered_json::array({mm(v.x()), mm(v.y()), mm(v.z())});
 }
 
-struct ScanFile {
-  fs::path scene;
-  Polygon2d roi;
-  Eigen::Vector3d home = Eigen::Vector3d::Zero();
-  std::optional<Camera> camera;
-  double coverage_spacing_m = 0.25;
-  uint64_t seed = 1;
-};
-
-StatusOr<ScanFile> ReadScanFile(const fs::path& work_dir) {
-  const fs::path path = work_dir / "scan.json";
-  ASSIGN_OR_RETURN(const std::string text, ReadTextFile(path, "scan work folder's scan.json"));
-  ordered_json json;
-  try {
-    json = ordered_json::parse(text);
-  } catch (const ordered_json::parse_error& e) {
-    return DataLossError(fmt::format("{}: not valid JSON: {}", path.string(), e.what()));
-  }
-  FieldReader top(json, "", path.string());
-  RETURN_IF_ERROR(top.status());
-  if (top.String("format", "") != "scanplan-scan") {
-    return InvalidArgumentError(
-        fmt::format("{}: not a scan work folder's scan.json (format must be \"scanplan-scan\")",
-                    path.string()));
-  }
-  ScanFile scan;
-  scan.scene = top.String("scene", "");
-  scan.home = top.Vector3("home");
-  scan.coverage_spacing_m = top.Number("coverage_spacing_m", 0.25);
-  scan.seed = static_cast<uint64_t>(top.Int("seed", 1));
-  RETURN_IF_ERROR(top.status());
-  if (json.contains("roi") && json.at("roi").is_array()) {
-    for (const ordered_json& p : json.at("roi")) {
-      if (!p.is_array() || p.size() != 2 || !p[0].is_number() || !p[1].is_number()) {
-        return InvalidArgumentError(
-            fmt::format("{}: roi must be a list of [x, y], not {}", path.string(), p.dump()));
-      }
-      scan.roi.vertices.emplace_back(p[0].get<double>(), p[1].get<double>());
-    }
-  }
-  if (top.Has("camera")) {
-    ASSIGN_OR_RETURN(scan.camera, CameraFromJson(top.Child("camera"), "camera", path.string()));
-  }
-  // The scene as recorded, or its copy in the work folder when the folder
-  // was moved.
+// The scan's options (scan.json), the scene as recorded or its copy in the
+// work folder when the folder was moved.
+StatusOr<ScanOptions> ReadScanFile(const fs::path& work_dir) {
+  ASSIGN_OR_RETURN(ScanOptions scan, ReadScanOptions(work_dir));
   if (!fs::exists(scan.scene)) scan.scene = work_dir / "scene" / scan.scene.filename();
   return scan;
 }
@@ -168,9 +129,9 @@ bool CentroidInRoi(const TriangleMesh& mesh, size_t t, const Polygon2d& roi) {
 }
 
 // The truth for display: inside the ROI coloured by the coverage of every
-// photo of `poses` (its eval.json's options), grey outside the ROI; or all
+// photo of `poses` (the loop's figure, scan_coverage.h), grey outside the ROI; or all
 // grey without coverage.
-StatusOr<TriangleMesh> TruthForDisplay(const TriangleMesh& scene, const ScanFile& scan,
+StatusOr<TriangleMesh> TruthForDisplay(const TriangleMesh& scene, const ScanOptions& scan,
                                        const std::optional<fs::path>& poses,
                                        const std::optional<fs::path>& eval,
                                        ScanViewSummary* summary) {
@@ -187,30 +148,16 @@ StatusOr<TriangleMesh> TruthForDisplay(const TriangleMesh& scene, const ScanFile
         scene, inside, [](size_t) { return kOutsideRoiGrey; }, &soup);
     return soup;
   }
-  ASSIGN_OR_RETURN(const std::string eval_text, ReadTextFile(*eval, "coverage (eval.json)"));
-  ordered_json eval_json;
-  try {
-    eval_json = ordered_json::parse(eval_text);
-  } catch (const ordered_json::parse_error& e) {
-    return DataLossError(fmt::format("{}: not valid JSON: {}", eval->string(), e.what()));
-  }
-  FieldReader reader(eval_json, "", eval->string());
-  const CoverageOptions coverage_options{
-      .target_gsd_m_per_px = reader.Number("gsd_m_per_px"),
-      .gsd_tolerance = reader.Number("gsd_tolerance", 1.5),
-      .max_incidence_deg = reader.Number("max_incidence_deg", 60.0),
-      .min_triangulation_angle_deg = reader.Number("min_triangulation_angle_deg", 5.0),
-      .sampling = {.density_per_m2 = 1.0 / (scan.coverage_spacing_m * scan.coverage_spacing_m),
-                   .seed = scan.seed},
-      .clearance_m = reader.Number("clearance_m", 2.0)};
-  RETURN_IF_ERROR(reader.status());
+  // The loop's own figure (pipeline/scan_coverage.h), reachable test
+  // included: the viewer shows the number the report gives.
   ASSIGN_OR_RETURN(const ColmapModel model, ReadColmapModel(*poses));
   ASSIGN_OR_RETURN(const std::vector<CoverageView> views, CoverageViewsFromModel(model));
-  // The part in the ROI, occluded by the whole scene (as the loop measures).
-  const TriangleMesh part = ScanTruthInRoi(scene, scan.roi);
   ASSIGN_OR_RETURN(const std::unique_ptr<RayCaster> caster, RayCaster::Build(scene));
-  ASSIGN_OR_RETURN(const CoverageResult coverage,
-                   ComputeCoverage(part, *caster, views, coverage_options));
+  ASSIGN_OR_RETURN(const std::unique_ptr<ScanCoverage> measure,
+                   ScanCoverage::Build(scan, scene, *caster));
+  ASSIGN_OR_RETURN(const CoverageResult coverage, measure->Measure(views));
+  summary->covered_of_coverable = coverage.covered_of_coverable;
+  const TriangleMesh& part = measure->truth_in_roi();
   ASSIGN_OR_RETURN(const TriangleMesh labelled, ColorByCoverage(part, coverage));
   std::vector<size_t> all_part(part.num_triangles());
   for (size_t t = 0; t < all_part.size(); ++t) all_part[t] = t;
@@ -344,7 +291,7 @@ TriangleMesh DecimateForDisplay(const TriangleMesh& mesh, size_t max_triangles) 
 StatusOr<ScanViewSummary> WriteScanView(const fs::path& work_dir, const fs::path& out_dir,
                                         const ScanViewOptions& options) {
   RETURN_IF_ERROR(options.Check());
-  ASSIGN_OR_RETURN(const ScanFile scan, ReadScanFile(work_dir));
+  ASSIGN_OR_RETURN(const ScanOptions scan, ReadScanFile(work_dir));
   ScanViewSummary summary;
   std::vector<int> iterations;
   for (int it = 0; fs::is_directory(ScanIterationDir(work_dir, it)); ++it) iterations.push_back(it);
@@ -360,15 +307,10 @@ StatusOr<ScanViewSummary> WriteScanView(const fs::path& work_dir, const fs::path
   for (const Eigen::Vector2d& p : scan.roi.vertices) roi.push_back({p.x(), p.y()});
   data["roi"] = scan.roi.size() >= 3 ? roi : ordered_json(nullptr);
   data["home"] = Vec(scan.home);
-  if (scan.camera) {
-    const Camera& camera = *scan.camera;
-    data["camera"] = {{"width", camera.width},
-                      {"height", camera.height},
-                      {"fx", camera.FocalLengthX()},
-                      {"fy", camera.FocalLengthY()}};
-  } else {
-    data["camera"] = nullptr;
-  }
+  data["camera"] = {{"width", scan.camera.width},
+                    {"height", scan.camera.height},
+                    {"fx", scan.camera.FocalLengthX()},
+                    {"fy", scan.camera.FocalLengthY()}};
   const size_t max_triangles = static_cast<size_t>(options.max_triangles);
   ordered_json meshes = ordered_json::array();
 
@@ -389,10 +331,13 @@ StatusOr<ScanViewSummary> WriteScanView(const fs::path& work_dir, const fs::path
     ASSIGN_OR_RETURN(const TriangleMesh truth, TruthForDisplay(scene, scan, poses, eval, &summary));
     const TriangleMesh shown = DecimateForDisplay(truth, max_triangles);
     meshes.push_back(MeshJson("truth",
-                              poses ? fmt::format("Ground truth (coverage after {})",
+                              poses ? fmt::format("Ground truth ({:.1f} % covered after {})",
+                                                  100.0 * summary.covered_of_coverable,
                                                   poses->parent_path().filename().string())
                                     : "Ground truth",
                               "truth", std::nullopt, shown, truth.num_triangles()));
+    data["covered_of_coverable"] =
+        poses ? ordered_json(summary.covered_of_coverable) : ordered_json(nullptr);
     data["coverage_legend"] = ordered_json::array(
         {{{"label", "covered (2+ views at the GSD)"},
           {"color", Hex(CoverageLabelColor(CoverageLabel::kCovered))}},

@@ -20,6 +20,7 @@
 // or flight is left out and said in the notes).
 
 #include <filesystem>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -50,6 +51,9 @@ struct ScanViewSummary {
   int photos = 0;  // thumbnails written
   size_t data_bytes = 0;
   std::vector<std::string> notes;  // what was missing or decimated
+  // The ground truth's coverage by the last evaluated iteration's photos,
+  // as the loop measures it (pipeline/scan_coverage.h); NaN without one.
+  double covered_of_coverable = std::numeric_limits<double>::quiet_NaN();
 };
 
 // Writes out_dir/data.js and out_dir/photos/ from `work_dir` (the page's

@@ -1,4 +1,4 @@
 # Tours work on a cost matrix; they link only what they use.
 scanplan_module(tour
-  DEPS geometry util
-  LIBS Boost::boost OpenMP::OpenMP_CXX)
+  DEPS util
+  LIBS Eigen3::Eigen Boost::boost OpenMP::OpenMP_CXX)

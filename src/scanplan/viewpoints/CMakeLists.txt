@@ -1,3 +1,3 @@
 scanplan_module(viewpoints
-  DEPS clustering analysis recon sim io geometry util
+  DEPS clustering analysis io geometry util
   LIBS nanoflann::nanoflann OpenMP::OpenMP_CXX)

@@ -24,7 +24,7 @@ using nlohmann::ordered_json;
 
 // Drops the candidates `flyable` refuses (none without it), keeping the
 // order; returns how many it dropped.
-int KeepFlyable(const CandidatePredicate& flyable, std::vector<CandidateView>* candidates) {
+int KeepFlyable(const PointPredicate& flyable, std::vector<CandidateView>* candidates) {
   if (!flyable) return 0;
   const int64_t n = static_cast<int64_t>(candidates->size());
   std::vector<char> keep(candidates->size());
@@ -255,7 +255,7 @@ Status PlanViewsOptions::Check() const {
 StatusOr<PlanViewsResult> PlanViews(const std::variant<TriangleMesh, PointCloud>& surface,
                                     const std::vector<ObservingCamera>& observed,
                                     const Camera& camera, const PlanViewsOptions& options,
-                                    const CandidatePredicate& flyable) {
+                                    const PointPredicate& flyable) {
   RETURN_IF_ERROR(options.Check());
   RETURN_IF_ERROR(camera.Validate().WithContext("PlanViews: camera"));
   // A GSD finer than the clearance allows: every candidate would lie

@@ -27,6 +27,7 @@
 #include "scanplan/clustering/dbscan.h"
 #include "scanplan/geometry/camera.h"
 #include "scanplan/geometry/mesh.h"
+#include "scanplan/geometry/point_predicate.h"
 #include "scanplan/geometry/polygon.h"
 #include "scanplan/util/status.h"
 #include "scanplan/viewpoints/camera_cones.h"
@@ -105,11 +106,6 @@ struct PlanViewsOptions {
   Status Check() const;
 };
 
-// "May the drone be here?" for a candidate camera centre (ENU metres), e.g.
-// whether the flight zone reaches it (FlightZone::ReachableCellFor). Called
-// from several OpenMP threads at once: thread-safe and deterministic.
-using CandidatePredicate = std::function<bool(const Eigen::Vector3d& position_in_enu)>;
-
 struct PlanViewsResult {
   // The chosen views and the planning report (surface classes, outside the
   // ROI, clusters with look-at, normal, area, candidates and views,
@@ -157,6 +153,6 @@ struct PlanViewsResult {
 StatusOr<PlanViewsResult> PlanViews(const std::variant<TriangleMesh, PointCloud>& surface,
                                     const std::vector<ObservingCamera>& observed,
                                     const Camera& camera, const PlanViewsOptions& options,
-                                    const CandidatePredicate& flyable = {});
+                                    const PointPredicate& flyable = {});
 
 }  // namespace scanplan

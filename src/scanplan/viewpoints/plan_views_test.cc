@@ -63,7 +63,7 @@ TEST(PlanViewsTest, OnlyFlyableCandidatesAreChosen) {
   const PlanViewsOptions options{
       .target_gsd_m_per_px = 0.01, .target_all = true, .wide_angle_deg = 40.0, .merge_cell_m = 0.0};
   const PlanViewsResult all = PlanViews(Box(), {}, TestCamera(), options).value();
-  const CandidatePredicate west = [](const Eigen::Vector3d& p) { return p.x() <= 5.0; };
+  const PointPredicate west = [](const Eigen::Vector3d& p) { return p.x() <= 5.0; };
   const PlanViewsResult flyable = PlanViews(Box(), {}, TestCamera(), options, west).value();
   EXPECT_EQ(all.rejected_not_flyable, 0);
   EXPECT_GT(flyable.rejected_not_flyable, 0);
@@ -121,7 +121,7 @@ TEST(PlanViewsTest, TargetsWithoutTwoFlyableViewsTakeTheWideCone) {
   // nothing flyable; its 55 degree cone reaches y = -3.54. With the wide
   // cone such clusters get views between 40 and 55 degrees off their
   // normal, and more of the box is covered.
-  const CandidatePredicate south = [](const Eigen::Vector3d& p) { return p.y() <= -3.0; };
+  const PointPredicate south = [](const Eigen::Vector3d& p) { return p.y() <= -3.0; };
   // Clusters of at most 25 samples (about 1.5 m across), so some lie near y = 1.
   PlanViewsOptions options{
       .target_gsd_m_per_px = 0.01, .target_all = true, .dbscan = {.max_points = 25}};
