@@ -16,6 +16,7 @@
 #include "scanplan/io/file_util.h"
 #include "scanplan/io/obj_writer.h"
 #include "scanplan/pipeline/scan_loop.h"
+#include "scanplan/pipeline/scan_view.h"
 #include "scanplan/sim/scenes.h"
 
 namespace scanplan {
@@ -124,17 +125,24 @@ TEST_F(ScanLoopE2eTest, ImprovesCoverageSafelyAndResumesToTheSameFiles) {
                            "fewer than two flyable views there."),
             std::string::npos);
 
-  // A kill after iteration 1's views: the work folder as the killed process
-  // left it (the uninterrupted run's files up to that step, a half-written
-  // file of the next), run on; the hook kills it again after the plan. COLMAP
-  // is not bit-reproducible from run to run (point counts differ by a few),
-  // so the kill comes after the reconstruction the next steps read, and the
-  // files compared are those computed from the same inputs.
+  // The viewer shows the loop's figure: the same function, the same
+  // options, the reachable test included.
+  const StatusOr<ScanViewSummary> page = WriteScanView(whole, *dir_ / "page", ScanViewOptions{});
+  ASSERT_TRUE(page.ok()) << page.status().ToString();
+  EXPECT_EQ(page->covered_of_coverable, first.covered_of_coverable);
+
+  // A kill after the survey's reconstruction, then after each step of
+  // iteration 1 in turn: the work folder as the killed process left it
+  // (the uninterrupted run's files up to that step, a half-written file of
+  // the next), run on until the hook kills it again. COLMAP is not
+  // bit-reproducible from run to run (point counts differ by a few), so the
+  // kills come before the reconstruction the next steps read, and the files
+  // compared are those computed from the same inputs.
   const fs::path killed = *dir_ / "killed";
   fs::copy(whole, killed, fs::copy_options::recursive);
-  for (const char* gone :
-       {"iter_01/mission.json", "iter_01/flight", "iter_01/poses", "iter_01/recon",
-        "iter_01/eval.json", "iter_01/report.json", "report.json", "report.md", "figures"}) {
+  for (const char* gone : {"iter_01/views.json", "iter_01/mission.json", "iter_01/flight",
+                           "iter_01/poses", "iter_01/recon", "iter_01/eval.json",
+                           "iter_01/report.json", "report.json", "report.md", "figures"}) {
     fs::remove_all(killed / gone);
   }
   for (const auto& entry : fs::directory_iterator(killed / "photos")) {
@@ -149,27 +157,33 @@ TEST_F(ScanLoopE2eTest, ImprovesCoverageSafelyAndResumesToTheSameFiles) {
                 killed / "iter_01" / "flight" / "flight_report.json");
   fs::copy_file(whole / "iter_01" / "flight" / "sparse" / "cameras.txt",
                 killed / "iter_01" / "flight" / "sparse" / "cameras.txt");
-  ScanOptions kill = *options_;
-  kill.after_step = [](int iteration, std::string_view step) {
-    return iteration == 1 && step == "plan" ? CancelledError("killed") : OkStatus();
-  };
-  StatusOr<ScanResult> stopped = RunScan(kill, killed);
-  EXPECT_EQ(stopped.status().code(), StatusCode::kCancelled);
-  EXPECT_FALSE(fs::exists(killed / "iter_01" / "flight" / "sparse" / "images.txt"));
-  EXPECT_EQ(Slurp(killed / "iter_01" / "mission.json"), Slurp(whole / "iter_01" / "mission.json"));
+  for (const std::string step : {"views", "predict", "plan", "fly", "eval"}) {
+    ScanOptions kill = *options_;
+    kill.after_step = [step](int iteration, std::string_view done) {
+      return iteration == 1 && done == step ? CancelledError("killed") : OkStatus();
+    };
+    StatusOr<ScanResult> stopped = RunScan(kill, killed);
+    EXPECT_EQ(stopped.status().code(), StatusCode::kCancelled) << step;
+    if (step == "plan") {
+      EXPECT_FALSE(fs::exists(killed / "iter_01" / "flight" / "sparse" / "images.txt"));
+      EXPECT_EQ(Slurp(killed / "iter_01" / "mission.json"),
+                Slurp(whole / "iter_01" / "mission.json"));
+    }
+  }
   StatusOr<ScanResult> resumed = RunScan(*options_, killed);
   ASSERT_TRUE(resumed.ok()) << resumed.status().ToString();
   int resumed_steps = 0;
   for (const ScanStepTime& t : resumed->times) {
     resumed_steps += t.resumed;
-    if (t.iteration == 0 || t.step == "views" || t.step == "plan") {
+    if (t.iteration == 0 || t.step != "recon") {
       EXPECT_TRUE(t.resumed) << t.iteration << " " << t.step;
       EXPECT_GT(t.seconds, 0.0) << "the first run's time is kept: " << t.step;
     }
   }
-  EXPECT_EQ(resumed_steps, 7);  // survey, fly, eval, recon of 0; views, predict, plan of 1
-  for (const char* file :
-       {"iter_01/mission.json", "iter_01/flight/sparse/images.txt", "iter_01/eval.json"}) {
+  // survey, fly, eval, recon of 0; views, predict, plan, fly, eval of 1
+  EXPECT_EQ(resumed_steps, 9);
+  for (const char* file : {"iter_01/views.json", "iter_01/mission.json",
+                           "iter_01/flight/sparse/images.txt", "iter_01/eval.json"}) {
     EXPECT_EQ(Slurp(killed / file), Slurp(whole / file)) << file;
   }
   EXPECT_EQ(resumed->photos, result->photos);

@@ -33,6 +33,31 @@ namespace {
 namespace fs = std::filesystem;
 using nlohmann::ordered_json;
 
+// What a pilot draws on the map from the survey's model (its preview
+// mesh): the structure's footprint (mission/structure_scan.h) and the
+// height of its top, ENU metres (home's height when nothing rises).
+struct Outline {
+  TriangleMesh preview;
+  Polygon2d footprint;
+  double top = 0.0;
+};
+StatusOr<Outline> SurveyOutline(const ScanSteps& steps) {
+  const ScanOptions& options = steps.options();
+  Outline outline;
+  ASSIGN_OR_RETURN(outline.preview, ReadMesh(steps.Dir(0) / "recon" / "preview_mesh.ply",
+                                             MeshReadOptions{.skip_textures = true}));
+  const double ground = options.home.z();
+  ASSIGN_OR_RETURN(outline.footprint,
+                   StructureFootprint(outline.preview, options.roi, ground, 1.0));
+  outline.top = ground;
+  for (const Eigen::Vector3d& p : outline.preview.positions) {
+    if (Contains(outline.footprint, p.head<2>()) || Contains(options.roi, p.head<2>())) {
+      outline.top = std::max(outline.top, p.z());
+    }
+  }
+  return outline;
+}
+
 // Its coverage with 1-4 times `budget` ring photos, from the planned poses
 // (dir/sweep.json; ScanResult::baseline_qgc_sweep).
 Status BaselineQgcSweep(ScanSteps& steps, const fs::path& dir, const ColmapModel& survey_poses,
@@ -119,17 +144,9 @@ Status BaselineQgc(ScanSteps& steps) {
   }
   // The footprint and heights from the survey's model, as a user would draw
   // them on the map; the rings for `photos` photos after the survey.
-  ASSIGN_OR_RETURN(const TriangleMesh preview, ReadMesh(steps.Dir(0) / "recon" / "preview_mesh.ply",
-                                                        MeshReadOptions{.skip_textures = true}));
-  const double ground = options.home.z();
-  ASSIGN_OR_RETURN(const Polygon2d footprint,
-                   StructureFootprint(preview, options.roi, ground, 1.0));
-  double top = ground;
-  for (const Eigen::Vector3d& p : preview.positions) {
-    if (Contains(footprint, p.head<2>()) || Contains(options.roi, p.head<2>())) {
-      top = std::max(top, p.z());
-    }
-  }
+  ASSIGN_OR_RETURN(const Outline outline, SurveyOutline(steps));
+  const Polygon2d& footprint = outline.footprint;
+  const double top = outline.top;
   const double bottom = hover.z();
   auto plan_rings = [&](int photos) -> StatusOr<Mission> {
     const StructureScanOptions scan{.gsd_m_per_px = options.target_gsd_m_per_px,
@@ -205,18 +222,11 @@ Status BaselinePro(ScanSteps& steps) {
   if (!fresh) {
     // What a professional draws on the map from the survey: the structure's
     // footprint and its top.
-    ASSIGN_OR_RETURN(const TriangleMesh preview,
-                     ReadMesh(steps.Dir(0) / "recon" / "preview_mesh.ply",
-                              MeshReadOptions{.skip_textures = true}));
+    ASSIGN_OR_RETURN(const Outline outline, SurveyOutline(steps));
+    const TriangleMesh& preview = outline.preview;
+    const Polygon2d& footprint = outline.footprint;
+    const double top = outline.top;
     const double ground = options.home.z();
-    ASSIGN_OR_RETURN(const Polygon2d footprint,
-                     StructureFootprint(preview, options.roi, ground, 1.0));
-    double top = ground;
-    for (const Eigen::Vector3d& p : preview.positions) {
-      if (Contains(footprint, p.head<2>()) || Contains(options.roi, p.head<2>())) {
-        top = std::max(top, p.z());
-      }
-    }
     const double distance = options.camera.DistanceForGsd(options.target_gsd_m_per_px);
     // The grid follows the surface at the GSD's distance (DJI's terrain
     // follow over a DSM, here the survey's preview): each waypoint at

@@ -379,6 +379,7 @@ ViewMissionOptions ScanSteps::MissionOptions(const PlanningSpace& space) const {
 StatusOr<bool> ScanSteps::Views(int it) {
   const fs::path path = Dir(it) / "views.json";
   const bool done = fs::exists(path);
+  std::optional<ViewPlan> planned;  // read back only on resume
   if (!done) {
     ASSIGN_OR_RETURN(const Planning* planning, PlanningFor(it));
     const PlanningSpace* space = planning->space.get();
@@ -434,9 +435,13 @@ StatusOr<bool> ScanSteps::Views(int it) {
           MissionOptions(*space).zone.resolution_m);
     }
     RETURN_IF_ERROR(WriteViewPlan(views.plan, path));
+    planned = std::move(views.plan);
   }
   RETURN_IF_ERROR(Step(it, "views", done));
-  ASSIGN_OR_RETURN(ViewPlan plan, ReadViewPlan(path));
+  if (!planned) {
+    ASSIGN_OR_RETURN(planned, ReadViewPlan(path));
+  }
+  ViewPlan& plan = *planned;
   const bool any_views = !plan.views.empty();
   // What the plan expects: the coverage of the preview (in the ROI) by the
   // photos so far and the planned views, measured as the truth is (the
@@ -456,6 +461,7 @@ StatusOr<bool> ScanSteps::Views(int it) {
     RETURN_IF_ERROR(WriteViewPlan(plan, path));
   }
   RETURN_IF_ERROR(Step(it, "predict", predicted));
+  views_ = {it, std::move(plan)};
   return any_views;
 }
 
@@ -463,7 +469,11 @@ Status ScanSteps::Plan(int it) {
   const fs::path path = Dir(it) / "mission.json";
   const bool done = fs::exists(path);
   if (!done) {
-    ASSIGN_OR_RETURN(const ViewPlan plan, ReadViewPlan(Dir(it) / "views.json"));
+    if (views_.first != it) {
+      ASSIGN_OR_RETURN(ViewPlan read, ReadViewPlan(Dir(it) / "views.json"));
+      views_ = {it, std::move(read)};
+    }
+    const ViewPlan& plan = views_.second;
     ASSIGN_OR_RETURN(const Planning* planning, PlanningFor(it));
     const double setup_s = timer_.ElapsedSeconds();
     ASSIGN_OR_RETURN(ViewMissionResult planned, PlanViewMission(*planning->zone, plan, hover_,

@@ -229,6 +229,8 @@ class ScanSteps {
   const Eigen::Vector3d hover_;
   const double survey_height_m_;  // ENU z of the survey's flight lines
   Planning planning_;
+  // The last iteration's views, as Views left them (Plan's input).
+  std::pair<int, ViewPlan> views_{-1, ViewPlan{}};
   ScanResult result_;
   nlohmann::ordered_json step_times_;  // times.json: "NN/step" -> seconds
   ColmapModel all_poses_;

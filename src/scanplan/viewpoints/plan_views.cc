@@ -201,6 +201,27 @@ PlanViewsOptions Resolved(const PlanViewsOptions& options, const Camera& camera)
 }  // namespace
 
 Status PlanViewsOptions::Check() const {
+  // The stages' GSD fields follow target_gsd_m_per_px (Resolved): one a
+  // caller set otherwise would be overwritten, so it is refused instead.
+  for (const auto& [name, value, fallback] :
+       {std::tuple<const char*, double, double>{"deficiency.target_gsd_m_per_px",
+                                                deficiency.target_gsd_m_per_px,
+                                                DeficiencyOptions{}.target_gsd_m_per_px},
+        {"cones.target_gsd_m_per_px", cones.target_gsd_m_per_px,
+         CameraConeOptions{}.target_gsd_m_per_px},
+        {"selection.target_gsd_m_per_px", selection.target_gsd_m_per_px,
+         ViewSelectionOptions{}.target_gsd_m_per_px}}) {
+    if (value != fallback && value != target_gsd_m_per_px) {
+      return InvalidArgumentError(
+          fmt::format("PlanViewsOptions::{} = {} would be overwritten: the stages' GSD follows "
+                      "target_gsd_m_per_px (= {}); set that one",
+                      name, value, target_gsd_m_per_px));
+    }
+  }
+  if (deficiency.target_all && !target_all) {
+    return InvalidArgumentError(
+        "PlanViewsOptions::deficiency.target_all is set from target_all; set that one");
+  }
   if (!(target_gsd_m_per_px > 0.0) || !std::isfinite(target_gsd_m_per_px)) {
     return InvalidArgumentError(fmt::format(
         "PlanViewsOptions::target_gsd_m_per_px = {} must be > 0 and finite (metres per pixel)",

@@ -96,7 +96,7 @@ struct PlanViewsOptions {
   // The stages' options. The GSD fields (deficiency.target_gsd_m_per_px,
   // deficiency.max_subdivided_edge_m, cones.target_gsd_m_per_px,
   // selection.target_gsd_m_per_px) and deficiency.target_all are set from
-  // the fields above.
+  // the fields above; Check() refuses one set to anything else.
   DeficiencyOptions deficiency;
   DbscanOptions dbscan;
   CameraConeOptions cones;

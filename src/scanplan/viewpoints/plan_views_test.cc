@@ -114,6 +114,18 @@ TEST(PlanViewsTest, TheViewRegionLetsViewsLeaveTheRoi) {
   EXPECT_GT(region.selection.covered_area_m2, roi_only.selection.covered_area_m2);
 }
 
+TEST(PlanViewsTest, AStageGsdSetApartFromTheTargetIsRefusedNotOverwritten) {
+  PlanViewsOptions options{.target_gsd_m_per_px = 0.01, .target_all = true};
+  options.cones.target_gsd_m_per_px = 0.05;
+  const StatusOr<PlanViewsResult> result = PlanViews(Box(), {}, TestCamera(), options);
+  EXPECT_EQ(result.status().code(), StatusCode::kInvalidArgument);
+  EXPECT_THAT(result.status().message(),
+              ::testing::HasSubstr("cones.target_gsd_m_per_px = 0.05 would be overwritten"));
+  // Equal to the target, it is what Resolved sets anyway.
+  options.cones.target_gsd_m_per_px = 0.01;
+  EXPECT_TRUE(options.Check().ok()) << options.Check().ToString();
+}
+
 TEST(PlanViewsTest, TargetsWithoutTwoFlyableViewsTakeTheWideCone) {
   // The drone may fly only south of y = -3 (the box spans 0..10). A
   // cluster of the east face (normal +x) at y = 1 has its 40 degree cone
