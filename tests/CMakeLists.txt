@@ -2,9 +2,9 @@
 file(GLOB cross_tests CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/*_test.cc")
 foreach(source IN LISTS cross_tests)
   get_filename_component(name ${source} NAME_WE)
-  # recon_* and scan_loop_* tests run COLMAP on photos for minutes: label "slow" (CI runs them too).
+  # recon_*, scan_loop_* and next_* tests run COLMAP on photos for minutes: label "slow" (CI runs them too).
   set(labels)
-  if(name MATCHES "^(recon|scan_loop)_")
+  if(name MATCHES "^(recon|scan_loop|next)_")
     set(labels slow)
   endif()
   scanplan_test(${name} SOURCES ${source} LIBS ${SCANPLAN_ALL_MODULES} LABELS ${labels})

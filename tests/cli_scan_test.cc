@@ -38,7 +38,7 @@ TEST_F(CliScanTest, BadOptionsAreNamedBeforeAnythingIsWritten) {
   EXPECT_THAT(coverage.err, HasSubstr("target_coverage = 1.5"));
   const CliResult scene = RunCli("scan --scene " + (dir_ / "none.obj").string() + out);
   EXPECT_EQ(scene.exit_code, 1);
-  EXPECT_THAT(scene.err, HasSubstr("--roi is needed"));
+  EXPECT_THAT(scene.err, HasSubstr("none.obj"));
   // The bundled scene is written for a good start only; nothing of a scan.
   EXPECT_FALSE(fs::exists(dir_ / "work" / "scan.json"));
   EXPECT_FALSE(fs::exists(dir_ / "work" / "iter_00"));

@@ -20,6 +20,7 @@
 
 #include "cli_runner.h"
 #include "scanplan/io/colmap_model.h"
+#include "scanplan/io/image_io.h"
 #include "scanplan/io/mesh_io.h"
 #include "scanplan/recon/free_space.h"
 
@@ -175,6 +176,34 @@ TEST_F(ReconBlockTest, AddedPhotosMatchOnlyNewPairs) {
   EXPECT_EQ(lines, r2["pairs"]["matched_now"].get<int>());
   EXPECT_GT(lines, 0);
   EXPECT_LT(r2["pairs"]["matched_now"].get<int>(), r2["pairs"]["selected"].get<int>());
+}
+
+TEST_F(ReconBlockTest, AFeaturelessPhotoIsReportedAndLeftOut) {
+  // 12 photos of the survey, one of them replaced by a blank grey frame (a
+  // photo of the sky): the run goes on without it and names it.
+  const std::string d = dir_.string();
+  fs::create_directories(dir_ / "blank" / "images");
+  std::vector<fs::path> photos;
+  for (const auto& entry : fs::directory_iterator(dir_ / "flight" / "images")) {
+    photos.push_back(entry.path());
+  }
+  std::sort(photos.begin(), photos.end());
+  for (int i = 0; i < 12; ++i) {
+    fs::copy_file(photos[i], dir_ / "blank" / "images" / photos[i].filename());
+  }
+  const std::string blank = photos[5].filename().string();
+  ASSERT_TRUE(WriteImage(Image(640, 480, 3, 128), dir_ / "blank" / "images" / blank).ok());
+  const CliResult run = RunCli("recon --images " + d + "/blank/images --poses " + d +
+                               "/flight/sparse --out " + d + "/blank/out");
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  EXPECT_THAT(run.err, HasSubstr("found no features in"));
+  const nlohmann::json report = Report(dir_ / "blank" / "out");
+  EXPECT_EQ(report["images"]["total"], 12);
+  EXPECT_EQ(report["images"]["featureless"], nlohmann::json::array({blank}));
+  EXPECT_EQ(report["images"]["registered"], 11);
+  const auto model = ReadColmapModel(dir_ / "blank" / "out" / "sparse");
+  ASSERT_TRUE(model.ok()) << model.status().ToString();
+  for (const auto& [id, image] : model->images) EXPECT_NE(image.name, blank);
 }
 
 }  // namespace

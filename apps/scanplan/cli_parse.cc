@@ -325,6 +325,17 @@ StatusOr<Camera> ParseCamera(std::string_view text, std::string_view option) {
   return camera;
 }
 
+StatusOr<GeodeticPoint> ParseOriginAmsl(std::string_view text, std::string_view option) {
+  ASSIGN_OR_RETURN(const Eigen::Vector3d v, ParseVector3(text, option));
+  if (!(std::abs(v.x()) <= 90.0) || !(std::abs(v.y()) <= 180.0)) {
+    return InvalidArgumentError(fmt::format(
+        "{} {}: latitude must be in [-90, 90] and longitude in [-180, 180] degrees", option, text));
+  }
+  StatusOr<double> ellipsoidal = EllipsoidalFromAmslM(v.x(), v.y(), v.z());
+  if (!ellipsoidal.ok()) return ellipsoidal.status().WithContext(std::string(option));
+  return GeodeticPoint{.latitude_deg = v.x(), .longitude_deg = v.y(), .height_m = *ellipsoidal};
+}
+
 std::string CameraPresetNames() {
   std::string names;
   for (const Preset& preset : Presets()) {

@@ -13,6 +13,7 @@
 #include <utility>
 
 #include "scanplan/geometry/camera.h"
+#include "scanplan/geometry/geodesy.h"
 #include "scanplan/geometry/polygon.h"
 #include "scanplan/util/status.h"
 
@@ -26,6 +27,12 @@ StatusOr<double> ParseNumber(std::string_view text, std::string_view option);
 StatusOr<std::pair<double, double>> ParseRange(std::string_view text, std::string_view option);
 // "x,y,z" (three numbers, e.g. ENU metres for --home).
 StatusOr<Eigen::Vector3d> ParseVector3(std::string_view text, std::string_view option);
+// "LAT,LON,H_AMSL" (degrees, metres above mean sea level, EGM96), the one
+// way every --origin is written, as the geodetic point of the ENU frames
+// (ellipsoidal height: H + the geoid's undulation there). Errors name
+// `option`: not three numbers, a latitude or longitude out of range, no
+// EGM96 grid.
+StatusOr<GeodeticPoint> ParseOriginAmsl(std::string_view text, std::string_view option);
 
 // A region of interest in local ENU metres, validated with ValidateRoi:
 //   "x1,y1;x2,y2;..."          vertices in order around the area

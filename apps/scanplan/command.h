@@ -47,5 +47,6 @@ Command RegisterScan(CLI::App& app);
 Command RegisterEval(CLI::App& app);
 Command RegisterExport(CLI::App& app);
 Command RegisterView(CLI::App& app);
+Command RegisterNext(CLI::App& app);
 
 }  // namespace scanplan::cli

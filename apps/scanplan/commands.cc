@@ -7,7 +7,7 @@ std::vector<Command> RegisterCommands(CLI::App& app) {
       RegisterInfo(app),  RegisterRender(app), RegisterFly(app),   RegisterSurvey(app),
       RegisterScene(app), RegisterRecon(app),  RegisterViews(app), RegisterPlan(app),
       RegisterScan(app),  RegisterBench(app),  RegisterEval(app),  RegisterExport(app),
-      RegisterView(app),
+      RegisterView(app),  RegisterNext(app),
   };
 }
 

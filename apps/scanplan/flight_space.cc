@@ -63,6 +63,7 @@ StatusOr<TriangleMesh> ObstaclesOf(const std::variant<TriangleMesh, PointCloud>&
 
 StatusOr<std::unique_ptr<FlightSpace>> MakeFlightSpace(const TriangleMesh& obstacles,
                                                        const Polygon2d& roi, double clearance_m,
+                                                       const Eigen::Vector3d& home,
                                                        const FlightSpaceArgs& args) {
   auto space = std::make_unique<FlightSpace>();
   ASSIGN_OR_RETURN(space->caster, RayCaster::Build(obstacles));
@@ -80,7 +81,12 @@ StatusOr<std::unique_ptr<FlightSpace>> MakeFlightSpace(const TriangleMesh& obsta
     ASSIGN_OR_RETURN(FreeSpace read, ReadFreeSpace(args.free_space));
     space->free_space = std::move(read);
     const FreeSpace* free = &*space->free_space;
-    space->known_free = [free](const Eigen::Vector3d& p) { return free->IsKnownFree(p); };
+    // The column over home is known free too: the drone took off there and
+    // climbed it (a home on the ground is never inside the carved volume).
+    space->known_free = [free, home](const Eigen::Vector3d& p) {
+      return (p.z() >= home.z() && (p - home).head<2>().norm() <= kHomeColumnRadiusM) ||
+             free->IsKnownFree(p);
+    };
   }
   return space;
 }

@@ -51,10 +51,14 @@ struct FlightSpace {
 };
 // The region over `roi` and the heights of `args` (the obstacles' lowest
 // point when --min-height is unset), the caster over `obstacles`, and the
-// free space. Errors: RayCaster::Build's; ReadFreeSpace's; a non-finite
-// height ("--min-height = ...").
+// free space with the column over `home` (ENU metres). Errors: RayCaster::Build's; ReadFreeSpace's;
+// a non-finite height ("--min-height = ..."). The radius of the column over home that counts as
+// known free with
+// --free-space (the take-off climb), metres.
+inline constexpr double kHomeColumnRadiusM = 1.0;
 StatusOr<std::unique_ptr<FlightSpace>> MakeFlightSpace(const TriangleMesh& obstacles,
                                                        const Polygon2d& roi, double clearance_m,
+                                                       const Eigen::Vector3d& home,
                                                        const FlightSpaceArgs& args);
 
 }  // namespace scanplan::cli

@@ -17,6 +17,8 @@
 #include "scanplan/analysis/planning_obstacles.h"
 #include "scanplan/geometry/raycaster.h"
 #include "scanplan/io/colmap_model.h"
+#include "scanplan/io/file_util.h"
+#include "scanplan/io/json_fields.h"
 #include "scanplan/io/mesh_io.h"
 #include "scanplan/io/mission.h"
 #include "scanplan/mission/view_mission.h"
@@ -108,7 +110,7 @@ Status Run(const PlanArgs& args) {
                                    .rise_m = args.point_rise_m});
   }
   ASSIGN_OR_RETURN(const std::unique_ptr<FlightSpace> space,
-                   MakeFlightSpace(obstacles, roi, clearance, args.space));
+                   MakeFlightSpace(obstacles, roi, clearance, home, args.space));
 
   ViewMissionOptions options;
   options.method = args.method == "thesis" ? FlightPlanMethod::kThesis : FlightPlanMethod::kDefault;
@@ -168,6 +170,22 @@ Status Run(const PlanArgs& args) {
         {"reachable_cells", result.reachable_cells},
         {"legs_planned", result.legs_planned}}},
   };
+  // The model's frame on the globe travels on to export: recon writes its
+  // origin in report.json beside the sparse model given as --points.
+  if (!args.points.empty()) {
+    const fs::path report = fs::path(args.points).parent_path() / "report.json";
+    if (fs::exists(report)) {
+      ASSIGN_OR_RETURN(const std::string text, ReadTextFile(report, "recon report"));
+      const ordered_json json = ordered_json::parse(text, nullptr, /*allow_exceptions=*/false);
+      if (json.is_object() && json.contains("origin") && json.at("origin").is_object()) {
+        FieldReader origin(json.at("origin"), "origin", report.string());
+        mission.origin = GeodeticPoint{.latitude_deg = origin.Number("latitude_deg"),
+                                       .longitude_deg = origin.Number("longitude_deg"),
+                                       .height_m = origin.Number("height_m")};
+        RETURN_IF_ERROR(origin.status());
+      }
+    }
+  }
   RETURN_IF_ERROR(WriteMission(mission, args.out));
   std::printf("%s\n",
               fmt::format("plan: {} views, {} flown ({} outside the zone, {} cut off, {} beyond "

@@ -29,6 +29,7 @@ struct ReconArgs {
   std::string camera;
   std::string matching = "auto";
   std::string origin;
+  std::string altitude_ref;
   int max_image_size = ReconOptions{}.max_image_size;
   int max_num_features = ReconOptions{}.max_num_features;
   bool colmap_matcher = false;
@@ -85,9 +86,15 @@ Status Run(const ReconArgs& args) {
     options.camera = camera;
   }
   if (!args.origin.empty()) {
-    ASSIGN_OR_RETURN(const Eigen::Vector3d origin, ParseVector3(args.origin, "--origin"));
-    options.origin = GeodeticPoint{
-        .latitude_deg = origin.x(), .longitude_deg = origin.y(), .height_m = origin.z()};
+    // Stated above mean sea level, as export's --origin: the frame is
+    // ellipsoidal, so converted once here.
+    ASSIGN_OR_RETURN(const GeodeticPoint origin, ParseOriginAmsl(args.origin, "--origin"));
+    options.origin = origin;
+  }
+  if (!args.altitude_ref.empty()) {
+    StatusOr<HeightReference> reference = ParseHeightReference(args.altitude_ref);
+    if (!reference.ok()) return reference.status().WithContext("--altitude-ref");
+    options.gps_altitude_reference = *reference;
   }
   // Consumer GPS is good to a few metres; simulated or RTK poses to centimetres.
   options.alignment.inlier_threshold_m =
@@ -141,8 +148,12 @@ Command RegisterRecon(CLI::App& app) {
       ->check(CLI::IsMember({"auto", "pairs", "exhaustive"}))
       ->capture_default_str();
   sub->add_option("--origin", args->origin,
-                  "ENU origin LAT,LON,HEIGHT (degrees, metres above the ellipsoid) for "
+                  "ENU origin LAT,LON,H_AMSL (degrees, metres above mean sea level, EGM96) for "
                   "--gps-exif; default: the first photo");
+  sub->add_option("--altitude-ref", args->altitude_ref,
+                  "What the photos' GPS altitudes are measured from: ellipsoid (WGS84) or egm96 "
+                  "(mean sea level); default: the camera's own (DJI: egm96, Phantom 3: "
+                  "ellipsoid), refused for a camera not known");
   sub->add_option("--max-image-size", args->max_image_size,
                   "Longer side photos are downscaled to for features, pixels")
       ->capture_default_str();

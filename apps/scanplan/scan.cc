@@ -13,6 +13,7 @@
 #include "cli_parse.h"
 #include "command.h"
 #include "scanplan/io/file_util.h"
+#include "scanplan/io/mesh_io.h"
 #include "scanplan/io/obj_writer.h"
 #include "scanplan/pipeline/scan_loop.h"
 #include "scanplan/sim/scenes.h"
@@ -31,6 +32,12 @@ struct ScanInputs {
   std::string home;
   std::string camera = "sim640";
   std::string out = "scan";
+  // A user's mesh (--scene without a .scene.json sidecar).
+  std::string up = "auto";
+  double scale = 1.0;
+  bool no_ground = false;
+  std::string scene_texture;
+  bool flip_texture_v = false;
 };
 
 Status Run(const ScanInputs& args, ScanOptions options) {
@@ -44,13 +51,30 @@ Status Run(const ScanInputs& args, ScanOptions options) {
   // The scene: the given mesh, or the bundled procedural one written into
   // the work folder once.
   std::optional<SceneInfo> info;
-  if (!args.scene.empty()) {
+  const fs::path sidecar_of_scene = args.scene + ".scene.json";
+  if (!args.scene.empty() && fs::exists(sidecar_of_scene)) {
     options.scene = args.scene;
-    const fs::path sidecar = args.scene + ".scene.json";
-    if (fs::exists(sidecar)) {
-      ASSIGN_OR_RETURN(SceneInfo read, ReadSceneInfo(sidecar));
-      info = std::move(read);
+    ASSIGN_OR_RETURN(SceneInfo read, ReadSceneInfo(sidecar_of_scene));
+    info = std::move(read);
+  } else if (!args.scene.empty()) {
+    // A user's mesh: turned z up and scaled, a ground added below it when it
+    // has none, written into the work folder once (the loop reads that);
+    // the ROI and home default from its bounds.
+    ASSIGN_OR_RETURN(const UpAxis up, ParseUpAxis(args.up, args.scene));
+    StatusOr<TriangleMesh> mesh = ReadMesh(
+        args.scene,
+        MeshReadOptions{.texture_path = args.scene_texture, .flip_texture_v = args.flip_texture_v});
+    if (!mesh.ok()) return mesh.status().WithContext("--scene");
+    StatusOr<UserScene> user = SceneFromUserMesh(
+        std::move(mesh).value(),
+        UserSceneOptions{
+            .up = up, .scale = args.scale, .add_ground = !args.no_ground, .seed = options.seed});
+    if (!user.ok()) return user.status().WithContext("--scene " + args.scene);
+    options.scene = out / "scene" / (fs::path(args.scene).stem().string() + ".obj");
+    if (!fs::exists(options.scene)) {
+      RETURN_IF_ERROR(WriteObj(user->mesh, options.scene, ObjWriteOptions{}));
     }
+    info = SceneInfo{.roi_polygon_xy = user->roi_polygon_xy, .home = user->home};
   } else {
     ASSIGN_OR_RETURN(const SceneKind kind, ParseSceneKind(args.kind));
     options.scene = out / "scene" / (args.kind + ".obj");
@@ -68,16 +92,14 @@ Status Run(const ScanInputs& args, ScanOptions options) {
   } else if (info) {
     options.roi.vertices = info->roi_polygon_xy;
   } else {
-    return InvalidArgumentError(
-        fmt::format("--roi is needed: {} has no .scene.json sidecar to suggest one", args.scene));
+    return InvalidArgumentError(fmt::format("--roi is needed for {}", args.scene));
   }
   if (!args.home.empty()) {
     ASSIGN_OR_RETURN(options.home, ParseVector3(args.home, "--home"));
   } else if (info) {
     options.home = info->home;
   } else {
-    return InvalidArgumentError(
-        fmt::format("--home is needed: {} has no .scene.json sidecar to suggest one", args.scene));
+    return InvalidArgumentError(fmt::format("--home is needed for {}", args.scene));
   }
 
   ASSIGN_OR_RETURN(const ScanResult result, RunScan(options, out));
@@ -139,6 +161,19 @@ Command RegisterScan(CLI::App& app) {
   sub->add_option(
       "--scene", args->scene,
       "Ground-truth scene mesh (default: the bundled --kind scene, written into --out)");
+  sub->add_option("--up", args->up,
+                  "The --scene mesh's up axis: auto (y for glTF, by its specification; z "
+                  "otherwise), y or z")
+      ->check(CLI::IsMember({"auto", "y", "z"}))
+      ->capture_default_str();
+  sub->add_option("--scale", args->scale, "Metres per unit of the --scene mesh")
+      ->capture_default_str();
+  sub->add_flag("--no-ground", args->no_ground,
+                "Do not add a textured ground plane below a --scene mesh that has none");
+  sub->add_option("--scene-texture", args->scene_texture,
+                  "Colour map for a --scene mesh that carries none (e.g. a scan's separate JPEG)");
+  sub->add_flag("--flip-texture-v", args->flip_texture_v,
+                "The --scene mesh's texture rows are upside down (v = 1 - v)");
   sub->add_option("--kind", args->kind,
                   "Bundled scene when no --scene: castle, boat, temple, block")
       ->capture_default_str();

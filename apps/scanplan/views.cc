@@ -185,7 +185,8 @@ Status Run(const ViewsArgs& args) {
                                  : FlightRegionAround(roi, *home, 2.0 * args.clearance_m + 5.0);
     options.view_region = region;
     ASSIGN_OR_RETURN(const TriangleMesh obstacles, ObstaclesOf(surface, args.space.cloud_margin_m));
-    ASSIGN_OR_RETURN(space, MakeFlightSpace(obstacles, region, args.clearance_m, args.space));
+    ASSIGN_OR_RETURN(space,
+                     MakeFlightSpace(obstacles, region, args.clearance_m, *home, args.space));
     StatusOr<FlightZone> built = FlightZone::Build(*space->caster, space->region, *home,
                                                    space->zone_options, space->known_free);
     if (!built.ok()) return built.status().WithContext("views: the flight zone (--home)");

@@ -163,4 +163,24 @@ StatusOr<ExifData> ReadExif(const std::filesystem::path& path) {
   return out;
 }
 
+std::string_view HeightReferenceName(HeightReference reference) {
+  return reference == HeightReference::kEllipsoid ? "ellipsoid" : "egm96";
+}
+
+StatusOr<HeightReference> ParseHeightReference(std::string_view text) {
+  if (text == "ellipsoid") return HeightReference::kEllipsoid;
+  if (text == "egm96") return HeightReference::kEgm96;
+  return InvalidArgumentError(fmt::format(
+      "unknown height reference \"{}\": \"ellipsoid\" (WGS84) or \"egm96\" (mean sea level)",
+      text));
+}
+
+std::optional<HeightReference> GpsAltitudeReferenceOf(const ExifData& exif) {
+  if (exif.make != "DJI") return std::nullopt;
+  for (const char* phantom3 : {"FC300S", "FC300X", "FC300C"}) {
+    if (exif.model == phantom3) return HeightReference::kEllipsoid;
+  }
+  return HeightReference::kEgm96;
+}
+
 }  // namespace scanplan

@@ -11,6 +11,7 @@
 #include <filesystem>
 #include <optional>
 #include <string>
+#include <string_view>
 
 #include "scanplan/util/status.h"
 
@@ -31,14 +32,8 @@ struct ExifData {
   // with their Ref applied: south and west are negative.
   std::optional<double> latitude_deg, longitude_deg;
   // GPSAltitude in metres, negated when GPSAltitudeRef = 1 (below the
-  // reference). EXIF says "above sea level" and DJI documents AMSL (EGM96),
-  // but what a camera writes varies; scanplan does not convert it. The
-  // Brighton Beach flight (Phantom 3, FC300S) writes ~198.3 m with
-  // RelativeAltitude ~40 m, i.e. a take-off point at ~158 m: as EGM96 height
-  // that would be 25 m below Lake Superior (183 m AMSL) on whose shore it
-  // flew, whereas as a WGS84 ELLIPSOIDAL height it is 187 m AMSL (the EGM96
-  // geoid there is -28.7 m, PROJ egm96_15). So treat this data's altitudes as
-  // ellipsoidal (they match the ODM point cloud's z, 156-169 m, too).
+  // reference), as written: its reference (ellipsoid or mean sea level) is
+  // the camera's (GpsAltitudeReferenceOf).
   std::optional<double> altitude_m;
   // DJI XMP (drone-dji namespace) gimbal angles in degrees: pitch -90 =
   // looking straight down, yaw clockwise from true north, roll about the
@@ -54,6 +49,26 @@ struct ExifData {
   // True when both latitude and longitude are present.
   bool has_gps() const { return latitude_deg.has_value() && longitude_deg.has_value(); }
 };
+
+// What a GPS altitude is measured from.
+enum class HeightReference {
+  kEllipsoid,  // the WGS84 ellipsoid (what GPS receivers measure)
+  kEgm96,      // mean sea level: the EGM96 geoid (what maps and flight apps call AMSL)
+};
+// "ellipsoid", "egm96".
+std::string_view HeightReferenceName(HeightReference reference);
+// The inverse of HeightReferenceName; INVALID_ARGUMENT naming the text.
+StatusOr<HeightReference> ParseHeightReference(std::string_view text);
+
+// The reference of a camera's EXIF GPSAltitude, where its maker documents it
+// or a real flight measured it; nullopt for a make not known here (the
+// caller must be told). EXIF says "above sea level" and DJI documents AMSL
+// (EGM96), but the Phantom 3 (models FC300S, FC300X, FC300C) writes
+// ellipsoidal heights: the Brighton Beach flight's take-off point, at
+// GPSAltitude minus RelativeAltitude = 158 m, is 187 m AMSL on the shore of
+// Lake Superior (183 m) only as an ellipsoidal height (geoid -28.7 m
+// there); as AMSL it would lie 25 m under the lake.
+std::optional<HeightReference> GpsAltitudeReferenceOf(const ExifData& exif);
 
 // Reads the EXIF and XMP metadata of the image at `path` (JPEG, TIFF, PNG,
 // and the other formats Exiv2 knows).

@@ -222,5 +222,18 @@ TEST(ExifRealDataTest, BrightonPhotosMatchExifSummary) {
   }
 }
 
+TEST(GpsAltitudeReferenceTest, ByTheMakersDocumentationOrAMeasuredFlight) {
+  EXPECT_EQ(GpsAltitudeReferenceOf({.make = "DJI", .model = "FC300S"}),
+            HeightReference::kEllipsoid);  // Phantom 3, Brighton Beach
+  EXPECT_EQ(GpsAltitudeReferenceOf({.make = "DJI", .model = "FC3170"}),
+            HeightReference::kEgm96);  // DJI documents AMSL
+  EXPECT_FALSE(GpsAltitudeReferenceOf({.make = "Canon", .model = "EOS R5"}).has_value());
+  EXPECT_FALSE(GpsAltitudeReferenceOf({}).has_value());
+  for (const HeightReference r : {HeightReference::kEllipsoid, HeightReference::kEgm96}) {
+    EXPECT_EQ(ParseHeightReference(HeightReferenceName(r)).value(), r);
+  }
+  EXPECT_THAT(ParseHeightReference("amsl").status().message(), HasSubstr("\"egm96\""));
+}
+
 }  // namespace
 }  // namespace scanplan

@@ -12,7 +12,6 @@
 #include <utility>
 #include <vector>
 
-#include "scanplan/analysis/planning_obstacles.h"
 #include "scanplan/eval/coverage.h"
 #include "scanplan/eval/eval_json.h"
 #include "scanplan/eval/recon_metrics.h"
@@ -24,6 +23,7 @@
 #include "scanplan/io/mesh_io.h"
 #include "scanplan/mission/mission_time.h"
 #include "scanplan/mission/survey.h"
+#include "scanplan/pipeline/planning_space.h"
 #include "scanplan/recon/reconstruct.h"
 #include "scanplan/sim/flight_check.h"
 #include "scanplan/sim/fly.h"
@@ -255,125 +255,32 @@ Status ScanSteps::Survey() {
   return Step(0, "survey", done);
 }
 
-StatusOr<std::unique_ptr<ScanSteps::PlanningSpace>> ScanSteps::BuildPlanningSpace(int it) const {
-  const fs::path previous = Dir(it - 1) / "recon";
-  auto space = std::make_unique<PlanningSpace>();
-  Timer timer;
-  std::string stages;
-  auto mark = [&](const char* stage) {
-    stages += fmt::format(" {} {:.2f} s", stage, timer.ElapsedSeconds());
-    timer.Restart();
-  };
-  ASSIGN_OR_RETURN(space->preview,
-                   ReadMesh(previous / "preview_mesh.ply", MeshReadOptions{.skip_textures = true}));
-  mark("preview");
-  ASSIGN_OR_RETURN(space->model, ReadColmapModel(previous / "sparse"));
-  mark("model");
-  // The take-off column is clear (CheckSceneSetup; every flight climbs it):
-  // a point that would close it is an outlier (the castle's iteration 1: one
-  // of two photos, 1.6 px, 7 m over home, left no flight anywhere).
-  const PlanningObstacleOptions obstacle_options{
-      .point_margin_m = options_.point_margin_m,
-      .clear_column = options_.home,
-      .column_radius_m = options_.clearance_m + options_.point_margin_m * std::sqrt(3.0),
-      .edge_extension_m = options_.edge_extension_m,
-      .rise_m = options_.point_rise_m};
-  const TriangleMesh obstacles = PlanningObstacles(
-      space->preview, ModelPointPositions(space->model, kObstacleMinTrackLength), obstacle_options);
-  mark("obstacles");
-  ASSIGN_OR_RETURN(space->caster, RayCaster::Build(obstacles));
-  mark("bvh");
-  space->region = FlightRegion{
-      .roi = FlightRegionAround(options_.roi, hover_, FlightRegionMarginM(options_.clearance_m)),
-      // Planning knows only the preview, not the ground truth.
-      .z_min_m = std::min(space->preview.BoundingBox().min().z(), options_.home.z()),
-      // No flight needs to climb past the survey's altitude
-      // (clear, the survey flew it) by more than the margin;
-      // the cells above would only cost time.
-      .z_max_m = std::min(kFlightCeilingM,
-                          std::max(survey_height_m_, space->preview.BoundingBox().max().z()) +
-                              FlightRegionMarginM(options_.clearance_m))};
-  // Where the drone may go: space the photos saw through (recon/
-  // ray_free_space.h: a wall the preview mesh lacks still blocked every line
-  // of sight), the survey's altitude and above (the survey's own
-  // assumption), and the column over home the survey climbed (its checked
-  // clearance: 1 m).
-  Eigen::AlignedBox3d bounds;
-  for (const Eigen::Vector2d& v : space->region.roi.vertices) {
-    bounds.extend(Eigen::Vector3d(v.x(), v.y(), space->region.z_min_m));
-    bounds.extend(Eigen::Vector3d(v.x(), v.y(), survey_height_m_));
+StatusOr<const PlanningSpace*> ScanSteps::PlanningFor(int it) {
+  if (planning_iteration_ != it) {
+    planning_.reset();
+    const fs::path previous = Dir(it - 1) / "recon";
+    ASSIGN_OR_RETURN(TriangleMesh preview, ReadMesh(previous / "preview_mesh.ply",
+                                                    MeshReadOptions{.skip_textures = true}));
+    ASSIGN_OR_RETURN(ColmapModel model, ReadColmapModel(previous / "sparse"));
+    ASSIGN_OR_RETURN(
+        planning_,
+        PlanningSpace::Build(std::move(preview), std::move(model),
+                             PlanningSpaceOptions{.roi = options_.roi,
+                                                  .home = options_.home,
+                                                  .hover = hover_,
+                                                  .survey_height_m = survey_height_m_,
+                                                  .clearance_m = options_.clearance_m,
+                                                  .point_margin_m = options_.point_margin_m,
+                                                  .edge_extension_m = options_.edge_extension_m,
+                                                  .point_rise_m = options_.point_rise_m,
+                                                  .free_space = options_.free_space,
+                                                  .method = thesis_ ? FlightPlanMethod::kThesis
+                                                                    : FlightPlanMethod::kDefault,
+                                                  .max_flight_time_s = options_.max_flight_time_s,
+                                                  .seed = options_.seed}));
+    planning_iteration_ = it;
   }
-  ASSIGN_OR_RETURN(RayFreeSpace free_space,
-                   RayFreeSpace::Build(space->model, bounds, options_.free_space));
-  mark("free space");
-  LogInfo("scan: iteration {} planning space ({} obstacle triangles):{}", it,
-          obstacles.triangles.size(), stages);
-  space->free_space = std::make_unique<RayFreeSpace>(std::move(free_space));
-  const Eigen::Vector3d home = options_.home;
-  const double survey_height = survey_height_m_;
-  space->known_free = [free = space->free_space.get(), home,
-                       survey_height](const Eigen::Vector3d& p) {
-    if (p.z() >= survey_height) return true;
-    if (p.z() >= home.z() && (p - home).head<2>().norm() <= 1.0) return true;
-    return free->IsKnownFree(p);
-  };
-  return space;
-}
-
-StatusOr<ordered_json> ScanSteps::PredictedCoverage(const TriangleMesh& preview,
-                                                    const ColmapModel& model, const ViewPlan& plan,
-                                                    const PointPredicate& flyable) const {
-  Timer timer;
-  const TriangleMesh part = CropByCentroid(preview, options_.roi);
-  ordered_json json = {{"of", "the preview mesh in the ROI, by the photos so far and the views"}};
-  if (part.triangles.empty()) {
-    json["covered_of_coverable"] = nullptr;
-    return json;
-  }
-  ASSIGN_OR_RETURN(const std::unique_ptr<RayCaster> caster, RayCaster::Build(preview));
-  ASSIGN_OR_RETURN(std::vector<CoverageView> views, CoverageViewsFromModel(model));
-  for (const PlannedView& view : plan.views) {
-    views.push_back({.camera = plan.camera,
-                     .cam_from_world = CamFromWorldFromYawPitch(view.position, view.yaw_deg,
-                                                                view.gimbal_pitch_deg)});
-  }
-  const CoverageOptions& coverage_options = coverage_.options();
-  ASSIGN_OR_RETURN(const CoverageResult coverage,
-                   ComputeCoverage(part, *caster, views, coverage_options, flyable));
-  json["covered_of_coverable"] = coverage.covered_of_coverable;
-  json["covered_area_m2"] = coverage.covered_area_m2;
-  json["coverable_area_m2"] = coverage.coverable_area_m2;
-  json["seen_of_coverable"] = coverage.seen_of_coverable;
-  json["views"] = views.size();
-  LogInfo("scan: the views expect {:.1f} % of the preview's coverable surface covered ({:.1f} s)",
-          100.0 * coverage.covered_of_coverable, timer.ElapsedSeconds());
-  return json;
-}
-
-StatusOr<const ScanSteps::Planning*> ScanSteps::PlanningFor(int it) {
-  if (planning_.iteration != it) {
-    planning_ = Planning{};
-    ASSIGN_OR_RETURN(planning_.space, BuildPlanningSpace(it));
-    const ViewMissionOptions mission_options = MissionOptions(*planning_.space);
-    ASSIGN_OR_RETURN(planning_.zone,
-                     FlightZone::Build(*planning_.space->caster, mission_options.region, hover_,
-                                       mission_options.zone, planning_.space->known_free));
-    planning_.iteration = it;
-  }
-  return &planning_;
-}
-
-ViewMissionOptions ScanSteps::MissionOptions(const PlanningSpace& space) const {
-  ViewMissionOptions mission_options;
-  mission_options.method = thesis_ ? FlightPlanMethod::kThesis : FlightPlanMethod::kDefault;
-  mission_options.zone.clearance_m = options_.clearance_m;
-  mission_options.region = space.region;
-  mission_options.tour.seed = options_.seed;
-  // No time limit: the round limit ends the search, so the tour does not
-  // depend on the machine's speed.
-  mission_options.tour.time_limit_s = 0.0;
-  mission_options.max_flight_time_s = options_.max_flight_time_s;
-  return mission_options;
+  return planning_.get();
 }
 
 StatusOr<bool> ScanSteps::Views(int it) {
@@ -381,8 +288,7 @@ StatusOr<bool> ScanSteps::Views(int it) {
   const bool done = fs::exists(path);
   std::optional<ViewPlan> planned;  // read back only on resume
   if (!done) {
-    ASSIGN_OR_RETURN(const Planning* planning, PlanningFor(it));
-    const PlanningSpace* space = planning->space.get();
+    ASSIGN_OR_RETURN(const PlanningSpace* space, PlanningFor(it));
     std::vector<ObservingCamera> observed;
     for (const auto& [id, image] : space->model.images) {
       observed.push_back({.camera = *space->model.FindCamera(image.camera_id),
@@ -395,7 +301,7 @@ StatusOr<bool> ScanSteps::Views(int it) {
         // outer faces of the castle's towers and walls, 5 to 9 m inside its
         // ROI, are seen at the 2 cm distance (11 m) from outside it. On the
         // castle's iteration 3 this took coverage from 93.5 % to 95.7 %.
-        .view_region = space->region.roi,
+        .view_region = space->mission_options.region.roi,
         .home = hover_,
         .wide_angle_deg = options_.EffectiveWideAngleDeg(),
         .hypothesis_weight = thesis_ ? 0.0 : options_.hypothesis_weight,
@@ -411,7 +317,7 @@ StatusOr<bool> ScanSteps::Views(int it) {
     // region, free space and options), so a target whose best view lies in
     // unknown space gets its best reachable one instead of a view dropped
     // later. The thesis plans views on the mesh alone.
-    const FlightZone* zone = thesis_ ? nullptr : &*planning->zone;
+    const FlightZone* zone = thesis_ ? nullptr : &*space->zone;
     const PointPredicate flyable = zone ? PointPredicate([zone](const Eigen::Vector3d& p) {
       return zone->ReachableCellFor(p).has_value();
     })
@@ -432,7 +338,7 @@ StatusOr<bool> ScanSteps::Views(int it) {
           "scan: iteration {}: none of {} candidate views is where a flight from home reaches "
           "(the flight zone has {} reachable cells of {} m); the loop stops",
           it, views.rejected_not_flyable, zone ? zone->num_reachable_cells() : 0,
-          MissionOptions(*space).zone.resolution_m);
+          space->mission_options.zone.resolution_m);
     }
     RETURN_IF_ERROR(WriteViewPlan(views.plan, path));
     planned = std::move(views.plan);
@@ -449,15 +355,15 @@ StatusOr<bool> ScanSteps::Views(int it) {
   // evaluation, not planning.
   const bool predicted = plan.views.empty() || plan.report.contains("predicted");
   if (!predicted) {
-    ASSIGN_OR_RETURN(const Planning* planning, PlanningFor(it));
-    const FlightZone* zone = thesis_ ? nullptr : &*planning->zone;
+    ASSIGN_OR_RETURN(const PlanningSpace* space, PlanningFor(it));
+    const FlightZone* zone = thesis_ ? nullptr : &*space->zone;
     const PointPredicate reach = zone ? PointPredicate([zone](const Eigen::Vector3d& p) {
       return zone->ReachableCellFor(p).has_value();
     })
                                       : PointPredicate();
-    ASSIGN_OR_RETURN(
-        plan.report["predicted"],
-        PredictedCoverage(planning->space->preview, planning->space->model, plan, reach));
+    ASSIGN_OR_RETURN(plan.report["predicted"],
+                     PredictedCoverage(space->preview, space->model, plan, options_.roi,
+                                       coverage_.options(), reach));
     RETURN_IF_ERROR(WriteViewPlan(plan, path));
   }
   RETURN_IF_ERROR(Step(it, "predict", predicted));
@@ -474,10 +380,10 @@ Status ScanSteps::Plan(int it) {
       views_ = {it, std::move(read)};
     }
     const ViewPlan& plan = views_.second;
-    ASSIGN_OR_RETURN(const Planning* planning, PlanningFor(it));
+    ASSIGN_OR_RETURN(const PlanningSpace* space, PlanningFor(it));
     const double setup_s = timer_.ElapsedSeconds();
-    ASSIGN_OR_RETURN(ViewMissionResult planned, PlanViewMission(*planning->zone, plan, hover_,
-                                                                MissionOptions(*planning->space)));
+    ASSIGN_OR_RETURN(ViewMissionResult planned,
+                     PlanViewMission(*space->zone, plan, hover_, space->mission_options));
     std::string stages = fmt::format("planning space {:.2f} s", setup_s);
     for (const auto& [stage, seconds] : planned.seconds) {
       stages += fmt::format(", {} {:.2f} s", stage, seconds);

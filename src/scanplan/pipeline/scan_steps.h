@@ -24,6 +24,7 @@
 #include "scanplan/io/colmap_model.h"
 #include "scanplan/io/mission.h"
 #include "scanplan/mission/view_mission.h"
+#include "scanplan/pipeline/planning_space.h"
 #include "scanplan/pipeline/scan_coverage.h"
 #include "scanplan/pipeline/scan_options.h"
 #include "scanplan/recon/ray_free_space.h"
@@ -185,34 +186,9 @@ class ScanSteps {
   void StartStep() { timer_.Restart(); }
 
  private:
-  // What planning after iteration it - 1 knows of where the drone may go:
-  // its preview mesh, model, flight region and known free space. Heap
-  // allocated: known_free points into free_space, caster into preview.
-  struct PlanningSpace {
-    TriangleMesh preview;
-    std::unique_ptr<RayCaster> caster;
-    ColmapModel model;
-    FlightRegion region;
-    std::unique_ptr<RayFreeSpace> free_space;
-    PointPredicate known_free;
-  };
-  StatusOr<std::unique_ptr<PlanningSpace>> BuildPlanningSpace(int it) const;
-  // The planning space of iteration `it` and its flight zone (the views'
-  // and the flight's), built once per iteration and kept for both steps.
-  struct Planning {
-    int iteration = -1;
-    std::unique_ptr<PlanningSpace> space;
-    std::optional<FlightZone> zone;
-  };
-  StatusOr<const Planning*> PlanningFor(int it);
-  // The flight planner's options over `space` (also the views' flight zone).
-  ViewMissionOptions MissionOptions(const PlanningSpace& space) const;
-  // views.json's "predicted": the coverage of `preview` in the ROI by the
-  // photos of `model` and the views of `plan`, by the loop's coverage
-  // options (`flyable`, when given, as the coverable test's reach).
-  StatusOr<nlohmann::ordered_json> PredictedCoverage(const TriangleMesh& preview,
-                                                     const ColmapModel& model, const ViewPlan& plan,
-                                                     const PointPredicate& flyable) const;
+  // The planning space of iteration `it` (on iteration it - 1's model),
+  // built once and kept for its views and its flight.
+  StatusOr<const PlanningSpace*> PlanningFor(int it);
   // Notes the seconds of a step's stages for times.json ("NN/step/stage";
   // written with the step's own time): the planning space's setup first.
   Status RecordStages(int it, const char* step, double setup_s,
@@ -228,7 +204,8 @@ class ScanSteps {
   // flights start there.
   const Eigen::Vector3d hover_;
   const double survey_height_m_;  // ENU z of the survey's flight lines
-  Planning planning_;
+  std::unique_ptr<PlanningSpace> planning_;
+  int planning_iteration_ = -1;
   // The last iteration's views, as Views left them (Plan's input).
   std::pair<int, ViewPlan> views_{-1, ViewPlan{}};
   ScanResult result_;

@@ -215,9 +215,25 @@ StatusOr<Inputs> LoadInputs(const ReconInput& input, const ReconOptions& options
             "needs every photo geotagged (or give the poses as a COLMAP model with --poses)",
             photo.path.string()));
       }
+      const std::optional<HeightReference> reference = options.gps_altitude_reference
+                                                           ? options.gps_altitude_reference
+                                                           : GpsAltitudeReferenceOf(exif);
+      if (!reference) {
+        return InvalidArgumentError(fmt::format(
+            "{}: a {} {} whose GPS altitude reference is not known here; say whether its "
+            "altitudes are above the WGS84 ellipsoid or mean sea level (--altitude-ref "
+            "ellipsoid|egm96)",
+            photo.path.string(), exif.make.empty() ? std::string("camera") : exif.make,
+            exif.model.empty() ? std::string("(no model)") : exif.model));
+      }
+      double height_m = *exif.altitude_m;
+      if (*reference == HeightReference::kEgm96) {
+        ASSIGN_OR_RETURN(height_m, EllipsoidalFromAmslM(*exif.latitude_deg, *exif.longitude_deg,
+                                                        *exif.altitude_m));
+      }
       const GeodeticPoint position{.latitude_deg = *exif.latitude_deg,
                                    .longitude_deg = *exif.longitude_deg,
-                                   .height_m = *exif.altitude_m};
+                                   .height_m = height_m};
       RETURN_IF_ERROR(CheckGeodeticPoint(position, photo.path.string()));
       if (!frame) {
         ASSIGN_OR_RETURN(EnuFrame created, EnuFrame::Create(position));
@@ -431,7 +447,7 @@ StatusOr<ReconResult> Reconstruct(const ReconInput& input, const ReconOptions& o
 
   // ---- 1. Inputs, all checked before anything is written.
   step.Start("inputs");
-  ASSIGN_OR_RETURN(const Inputs inputs, LoadInputs(input, options));
+  ASSIGN_OR_RETURN(Inputs inputs, LoadInputs(input, options));
   std::optional<ColmapModel> truth;
   if (!input.truth_model.empty()) {
     ASSIGN_OR_RETURN(ColmapModel model, ReadColmapModel(input.truth_model));
@@ -517,14 +533,22 @@ StatusOr<ReconResult> Reconstruct(const ReconInput& input, const ReconOptions& o
   }
   std::map<std::string, uint32_t> image_id_by_name;
   for (const ColmapDatabaseImage& image : db.images) image_id_by_name[image.name] = image.image_id;
-  for (const Photo& photo : inputs.photos) {
+  // A photo COLMAP finds no features in (sky, water, a blank wall: a real
+  // drone takes them too) is reported and left out of the model.
+  std::erase_if(inputs.photos, [&](const Photo& photo) {
     const ColmapDatabaseImage* in_db = db.FindImage(photo.name);
-    if (in_db == nullptr || in_db->num_keypoints == 0) {
-      return UnavailableError(
-          fmt::format("colmap feature_extractor found no features in {}; the photo may be blank or "
-                      "unreadable to COLMAP; see {}",
-                      photo.path.string(), (work / "logs").string()));
-    }
+    if (in_db != nullptr && in_db->num_keypoints > 0) return false;
+    LogWarning("recon: colmap feature_extractor found no features in {}; left out of the model",
+               photo.path.string());
+    report.featureless_photos.push_back(photo.name);
+    return true;
+  });
+  if (inputs.photos.size() < 2) {
+    return FailedPreconditionError(fmt::format(
+        "colmap feature_extractor found features in {} of the {} photos in {}; a model needs two "
+        "(see {})",
+        inputs.photos.size(), report.num_images, input.images_dir.string(),
+        (work / "logs").string()));
   }
 
   // ---- 4. Matching: only pairs not matched before.
@@ -714,7 +738,8 @@ StatusOr<ReconResult> Reconstruct(const ReconInput& input, const ReconOptions& o
   report.num_points = static_cast<int>(model.points3d.size());
   report.mean_track_length = model.MeanTrackLength();
   report.mean_reprojection_error_px = model.MeanReprojectionError();
-  if (report.num_registered < options.min_registered_fraction * report.num_images) {
+  if (report.num_registered <
+      options.min_registered_fraction * (report.num_images - report.featureless_photos.size())) {
     return FailedPreconditionError(fmt::format(
         "too few photos registered: {} of {} (at least {:.0f} % needed); the photos overlap too "
         "little or lack texture; COLMAP's logs are in {}",
@@ -785,7 +810,8 @@ std::string ReconReportJson(const ReconReport& report) {
   if (report.matcher == "guided") json["guided_matches"] = report.num_guided_matches;
   json["images"] = {{"total", report.num_images},
                     {"new", report.num_new_images},
-                    {"registered", report.num_registered}};
+                    {"registered", report.num_registered},
+                    {"featureless", report.featureless_photos}};
   json["pairs"] = {{"selected", report.num_pairs_selected},
                    {"matched_now", report.num_pairs_matched},
                    {"exhaustive", report.num_exhaustive_pairs},

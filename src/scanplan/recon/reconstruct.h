@@ -21,6 +21,7 @@
 #include "scanplan/geometry/camera.h"
 #include "scanplan/geometry/geodesy.h"
 #include "scanplan/io/colmap_model.h"
+#include "scanplan/io/exif.h"
 #include "scanplan/recon/colmap_runner.h"
 #include "scanplan/recon/guided_matching.h"
 #include "scanplan/recon/pair_selection.h"
@@ -83,6 +84,11 @@ struct ReconOptions {
   bool compare_model_aligner = true;
   // ENU origin for kGpsExif; empty = the first photo's position.
   std::optional<GeodeticPoint> origin;
+  // kGpsExif: what the photos' GPS altitudes are measured from. Unset: the
+  // camera's own (GpsAltitudeReferenceOf), and a photo of a camera not
+  // known there is refused, naming its make; set: this, for every photo.
+  // Heights become ellipsoidal (the ENU frame's) exactly once, here.
+  std::optional<HeightReference> gps_altitude_reference;
 
   PairSelectionOptions pairs;
   // kKnownPoses from a pose model: match the chosen pairs with
@@ -128,6 +134,8 @@ struct ReconReport {
   std::string matcher;             // "guided" (recon/guided_matching.h) or "colmap"
   int64_t num_guided_matches = 0;  // guided: matches handed to COLMAP's verification
   int num_images = 0, num_new_images = 0, num_registered = 0;
+  // Photos COLMAP found no features in, left out of the model (by name).
+  std::vector<std::string> featureless_photos;
   int num_pairs_selected = 0;  // pairs the matcher was asked for (all, old and new)
   int num_pairs_matched = 0;   // new pairs matched in this run
   int num_exhaustive_pairs = 0;

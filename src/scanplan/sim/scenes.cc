@@ -552,4 +552,78 @@ StatusOr<SceneInfo> ReadSceneInfo(const std::filesystem::path& path) {
   return SceneInfoFromJson(text, path.string());
 }
 
+Status UserSceneOptions::Check() const {
+  if (!(scale > 0.0) || !std::isfinite(scale)) {
+    return InvalidArgumentError(fmt::format(
+        "UserSceneOptions::scale = {} must be > 0 and finite (metres per unit)", scale));
+  }
+  return OkStatus();
+}
+
+StatusOr<UpAxis> ParseUpAxis(std::string_view text, const std::filesystem::path& file) {
+  if (text == "z") return UpAxis::kZ;
+  if (text == "y") return UpAxis::kY;
+  if (text == "auto") {
+    std::string extension = file.extension().string();
+    std::transform(extension.begin(), extension.end(), extension.begin(),
+                   [](unsigned char c) { return std::tolower(c); });
+    return extension == ".gltf" || extension == ".glb" ? UpAxis::kY : UpAxis::kZ;
+  }
+  return InvalidArgumentError(fmt::format("unknown up axis \"{}\": auto, y or z", text));
+}
+
+StatusOr<UserScene> SceneFromUserMesh(TriangleMesh mesh, const UserSceneOptions& options) {
+  RETURN_IF_ERROR(options.Check());
+  if (mesh.triangles.empty()) return InvalidArgumentError("the scene mesh has no triangles");
+  // y up to z up: a quarter turn about x, (x, y, z) -> (x, -z, y).
+  if (options.up == UpAxis::kY) {
+    for (Eigen::Vector3d& p : mesh.positions) p = Eigen::Vector3d(p.x(), -p.z(), p.y());
+    for (Eigen::Vector3f& n : mesh.normals) n = Eigen::Vector3f(n.x(), -n.z(), n.y());
+  }
+  for (Eigen::Vector3d& p : mesh.positions) p *= options.scale;
+  const Eigen::AlignedBox3d box = mesh.BoundingBox();
+  const double footprint = (box.max().x() - box.min().x()) * (box.max().y() - box.min().y());
+  double ground_area = 0.0;
+  for (size_t t = 0; t < mesh.triangles.size(); ++t) {
+    const Eigen::Vector3d cross = mesh.TriangleCross(t);
+    const Eigen::Vector3i& f = mesh.triangles[t];
+    const double top =
+        std::max({mesh.positions[f[0]].z(), mesh.positions[f[1]].z(), mesh.positions[f[2]].z()});
+    if (cross.norm() > 0.0 && cross.z() > 0.9 * cross.norm() && top < box.min().z() + 0.3) {
+      ground_area += 0.5 * cross.norm();
+    }
+  }
+  UserScene scene;
+  const double ground_z = box.min().z();
+  if (options.add_ground && !(ground_area >= 0.5 * footprint && footprint > 0.0)) {
+    // Far enough that the survey's edge photos still see ground.
+    const Eigen::Vector3d size = box.sizes();
+    const double margin = std::max(30.0, 1.5 * std::max({size.x(), size.y(), size.z()}));
+    const double sx = size.x() + 2.0 * margin;
+    const double sy = size.y() + 2.0 * margin;
+    SceneBuilder builder(SceneBuildOptions{.seed = options.seed});
+    ASSIGN_OR_RETURN(
+        const int grass,
+        builder.AddStyle(SurfaceStyle{.name = "ground",
+                                      .pattern = SurfacePattern::kGrass,
+                                      // One atlas page of 4096 texels across, 3 cm or coarser.
+                                      .texel_size_m = std::max(0.03, std::max(sx, sy) / 4000.0)}));
+    const Eigen::Vector3d centre = box.center();
+    // Half a centimetre below the mesh: a flat base does not fight it.
+    builder.AddBox({.origin = {centre.x(), centre.y(), ground_z - 0.505}}, {sx, sy, 0.5},
+                   {.part = builder.Part("ground"), .style = grass});
+    ASSIGN_OR_RETURN(BuiltScene ground, builder.Build());
+    mesh.Append(ground.mesh);
+    scene.ground_added = true;
+  }
+  const double grow = 3.0;
+  const Eigen::Vector2d low = box.min().head<2>() - Eigen::Vector2d::Constant(grow);
+  const Eigen::Vector2d high = box.max().head<2>() + Eigen::Vector2d::Constant(grow);
+  scene.roi_polygon_xy = {
+      {low.x(), low.y()}, {high.x(), low.y()}, {high.x(), high.y()}, {low.x(), high.y()}};
+  scene.home = Eigen::Vector3d(low.x() - 6.0, low.y() - 6.0, ground_z);
+  scene.mesh = std::move(mesh);
+  return scene;
+}
+
 }  // namespace scanplan

@@ -113,4 +113,35 @@ StatusOr<SceneInfo> SceneInfoFromJson(std::string_view text, std::string_view so
 // SceneInfoFromJson's.
 StatusOr<SceneInfo> ReadSceneInfo(const std::filesystem::path& path);
 
+// A user's mesh as a simulator scene (`scanplan scan --scene`).
+enum class UpAxis {
+  kZ,  // already z up (our frame; OBJ, PLY and STL from most tools)
+  kY,  // y up: glTF by its specification, and many modelling tools
+};
+struct UserSceneOptions {
+  UpAxis up = UpAxis::kZ;
+  double scale = 1.0;  // metres per unit of the file, > 0 and finite
+  // A textured ground plane below a mesh without one (a statue, a single
+  // building): survey photos of empty background have no features.
+  bool add_ground = true;
+  uint64_t seed = 1;  // the ground's texture
+  Status Check() const;
+};
+struct UserScene {
+  TriangleMesh mesh;  // z up, metres; with the ground when one was added
+  bool ground_added = false;
+  // The suggested ROI (the mesh's footprint grown by 3 m, counter-clockwise)
+  // and take-off point (on the ground, 6 m outside the ROI's corner).
+  std::vector<Eigen::Vector2d> roi_polygon_xy;
+  Eigen::Vector3d home = Eigen::Vector3d::Zero();
+};
+// "auto" picks y for .gltf and .glb (the glTF specification's +Y up) and
+// z otherwise.
+StatusOr<UpAxis> ParseUpAxis(std::string_view text, const std::filesystem::path& file);
+// Turns `mesh` z up and scales it, then adds the ground where it has none:
+// a mesh "has ground" when upward-facing triangles within 0.3 m of its
+// lowest point cover half its footprint. Errors: options.Check(); an empty
+// mesh; the ground's texture (SceneBuilder's).
+StatusOr<UserScene> SceneFromUserMesh(TriangleMesh mesh, const UserSceneOptions& options);
+
 }  // namespace scanplan

@@ -6,6 +6,7 @@
 #include <map>
 
 #include "scanplan/geometry/mesh_stats.h"
+#include "scanplan/geometry/primitives.h"
 #include "scanplan/geometry/raycaster.h"
 
 namespace scanplan {
@@ -274,6 +275,68 @@ TEST(ScenesTest, SidecarRoundTrip) {
   EXPECT_EQ(SceneInfoFromJson("{\"kind\": \"boat\"}", "x.json").status().code(),
             StatusCode::kDataLoss);
   EXPECT_THAT(SceneInfoFromJson("{\"kind\": 3}", "x.json").status().message(), HasSubstr("'kind'"));
+}
+
+TEST(UserSceneTest, AYUpMeshStandsUpScaledOnAGroundOfItsOwn) {
+  // A 1 x 2 x 3 box, y up (glTF): 2 high. Scaled 5 times: 5 x 15 m across,
+  // 10 m high, on a ground it lacked.
+  const TriangleMesh box = MakeBox(Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(1, 2, 3));
+  const StatusOr<UserScene> scene =
+      SceneFromUserMesh(box, UserSceneOptions{.up = UpAxis::kY, .scale = 5.0});
+  ASSERT_TRUE(scene.ok()) << scene.status().ToString();
+  EXPECT_TRUE(scene->ground_added);
+  TriangleMesh structure = scene->mesh;
+  structure.triangles.resize(box.triangles.size());  // the box comes first
+  structure.triangle_materials.resize(
+      std::min(structure.triangle_materials.size(), box.triangles.size()));
+  Eigen::AlignedBox3d bounds;
+  for (const Eigen::Vector3i& t : structure.triangles) {
+    for (int k = 0; k < 3; ++k) bounds.extend(structure.positions[t[k]]);
+  }
+  EXPECT_NEAR(bounds.min().x(), 0.0, 1e-9);
+  EXPECT_NEAR(bounds.max().x(), 5.0, 1e-9);
+  EXPECT_NEAR(bounds.min().y(), -15.0, 1e-9);  // z became -y
+  EXPECT_NEAR(bounds.max().y(), 0.0, 1e-9);
+  EXPECT_NEAR(bounds.min().z(), 0.0, 1e-9);
+  EXPECT_NEAR(bounds.max().z(), 10.0, 1e-9);
+  // The ground: just below, textured, reaching 30 m or more past the mesh.
+  const Eigen::AlignedBox3d all = scene->mesh.BoundingBox();
+  EXPECT_NEAR(all.max().z(), 10.0, 1e-9);
+  EXPECT_LE(all.min().x(), -30.0);
+  EXPECT_FALSE(scene->mesh.textures.empty());
+  // The ROI: the footprint grown by 3 m; home 6 m beyond its corner, on the
+  // ground.
+  ASSERT_EQ(scene->roi_polygon_xy.size(), 4u);
+  EXPECT_EQ(scene->roi_polygon_xy[0], Eigen::Vector2d(-3, -18));
+  EXPECT_EQ(scene->roi_polygon_xy[2], Eigen::Vector2d(8, 3));
+  EXPECT_EQ(scene->home, Eigen::Vector3d(-9, -24, 0));
+}
+
+TEST(UserSceneTest, AMeshWithItsOwnGroundGetsNoOther) {
+  // A 40 m square slab (its top faces up, at the mesh's bottom) and a box.
+  TriangleMesh mesh = MakeBox(Eigen::Vector3d(-20, -20, -0.2), Eigen::Vector3d(20, 20, 0));
+  mesh.Append(MakeBox(Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(5, 5, 5)));
+  const StatusOr<UserScene> scene = SceneFromUserMesh(mesh, UserSceneOptions{});
+  ASSERT_TRUE(scene.ok()) << scene.status().ToString();
+  EXPECT_FALSE(scene->ground_added);
+  EXPECT_EQ(scene->mesh.num_triangles(), mesh.num_triangles());
+  // Without the ground, nothing is added either way.
+  const StatusOr<UserScene> bare = SceneFromUserMesh(
+      MakeBox(Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(1, 1, 1)), {.add_ground = false});
+  ASSERT_TRUE(bare.ok());
+  EXPECT_FALSE(bare->ground_added);
+  EXPECT_EQ(bare->mesh.num_triangles(), 12u);
+}
+
+TEST(UserSceneTest, TheUpAxisFollowsTheFormatAndBadValuesAreNamed) {
+  EXPECT_EQ(ParseUpAxis("auto", "statue.glb").value(), UpAxis::kY);
+  EXPECT_EQ(ParseUpAxis("auto", "statue.GLTF").value(), UpAxis::kY);
+  EXPECT_EQ(ParseUpAxis("auto", "statue.obj").value(), UpAxis::kZ);
+  EXPECT_EQ(ParseUpAxis("z", "statue.glb").value(), UpAxis::kZ);
+  EXPECT_THAT(ParseUpAxis("x", "a.obj").status().message(), HasSubstr("\"x\""));
+  EXPECT_THAT(SceneFromUserMesh(TriangleMesh{}, {}).status().message(), HasSubstr("no triangles"));
+  EXPECT_THAT(SceneFromUserMesh(MakeBox({0, 0, 0}, {1, 1, 1}), {.scale = 0}).status().message(),
+              HasSubstr("UserSceneOptions::scale = 0"));
 }
 
 }  // namespace
