@@ -61,7 +61,14 @@ function(scanplan_test NAME)
       SCANPLAN_TEST_DATA_DIR="${SCANPLAN_TEST_DATA_DIR}"
       SCANPLAN_BINARY_DIR="${PROJECT_BINARY_DIR}")
   scanplan_apply_flags(${NAME})
-  set(properties ENVIRONMENT "OMP_NUM_THREADS=2")
+  # Every test has a time limit, so one hang cannot spend CI's budget:
+  # 10 minutes (a sanitizer build runs several times slower), 30 for the
+  # "slow" ones that run COLMAP.
+  set(timeout 600)
+  if("slow" IN_LIST ARG_LABELS)
+    set(timeout 1800)
+  endif()
+  set(properties ENVIRONMENT "OMP_NUM_THREADS=2" TIMEOUT ${timeout})
   if(ARG_LABELS)
     list(APPEND properties LABELS "${ARG_LABELS}")
   endif()

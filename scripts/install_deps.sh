@@ -18,7 +18,7 @@ packages=(
   # photogrammetry (CLI, CPU build)
   colmap
   # third-party readers used by tests of the exports (and node for the npm ones)
-  gdal-bin libxml2-utils nodejs
+  gdal-bin libxml2-utils unzip nodejs
   # the viewer page's test (headless)
   chromium
 )

@@ -26,7 +26,7 @@ TEST_F(CliBenchPathTest, SimpleMapFirst200Queries) {
   const fs::path map = kMovingAi / "Simple.3dmap";
   const fs::path scen = kMovingAi / "Simple.3dmap.3dscen";
   if (!fs::exists(map) || !fs::exists(scen)) {
-    GTEST_SKIP() << "real data not found: " << map << " (see ../shared/data/README.md)";
+    GTEST_FAIL() << "real data not found: " << map << " (see ../shared/data/README.md)";
   }
   const CliResult result =
       RunCli("bench path " + map.string() + " " + scen.string() + " --limit 200 --json");

@@ -77,7 +77,7 @@ TEST_F(CliBenchTspTest, BadInputs) {
 TEST_F(CliBenchTspTest, ShippedInstance) {
   const fs::path file = kTsplib / "berlin52.tsp";
   if (!fs::exists(file)) {
-    GTEST_SKIP() << "real data not found: " << file.string() << " (see ../shared/data/README.md)";
+    GTEST_FAIL() << "real data not found: " << file.string() << " (see ../shared/data/README.md)";
   }
   const nlohmann::json out =
       Json(RunCli("bench tsp --json --max-rounds 5000 --time-limit-s 0 " + file.string()));

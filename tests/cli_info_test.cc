@@ -192,7 +192,7 @@ TEST_F(CliInfoTest, ColmapBinaryTruncated) {
 
 #define REQUIRE_SHARED(path) \
   if (!fs::exists(path))     \
-  GTEST_SKIP() << "real data not found: " << (path).string() << " (see ../shared/data/README.md)"
+  GTEST_FAIL() << "real data not found: " << (path).string() << " (see ../shared/data/README.md)"
 
 TEST_F(CliInfoTest, HeadScanGlb) {
   const fs::path glb = kSharedData / "models/headscan/LeePerrySmith.glb";

@@ -150,7 +150,7 @@ TEST_F(CliRenderTest, BadInputNamesTheProblem) {
 // --flip-texture-v (model units: the face looks along +z, y up).
 TEST_F(CliRenderTest, HeadScanWithSeparateTexture) {
   const fs::path dir = kSharedData / "models/headscan";
-  if (!fs::exists(dir / "LeePerrySmith.glb")) GTEST_SKIP() << "real data not found: " << dir;
+  if (!fs::exists(dir / "LeePerrySmith.glb")) GTEST_FAIL() << "real data not found: " << dir;
   // Camera 16 units in front of the face, looking along -z, image up = +y:
   // rows of cam_from_world are x = (1, 0, 0), y = (0, -1, 0), z = (0, 0, -1).
   Eigen::Matrix3d r;

@@ -177,7 +177,7 @@ TEST_F(CliViewsTest, DistanceFactorsPlaceTheCandidateRings) {
 
 TEST_F(CliViewsTest, CoarsenedHeadScan) {
   const fs::path glb = fs::path(SCANPLAN_SHARED_DATA_DIR) / "models/headscan/LeePerrySmith.glb";
-  if (!fs::exists(glb)) GTEST_SKIP() << "no head scan at " << glb;
+  if (!fs::exists(glb)) GTEST_FAIL() << "no head scan at " << glb;
   StatusOr<TriangleMesh> head = ReadMesh(glb, {.skip_textures = true});
   ASSERT_TRUE(head.ok()) << head.status().ToString();
   double min_z = 1e300;

@@ -34,7 +34,7 @@ const fs::path kData = fs::path(SCANPLAN_SHARED_DATA_DIR) / "drone" / "brighton_
 
 TEST(ReconBrightonTest, RealPhotosRegisterAndLieOnTheOdmCloud) {
   if (!fs::exists(kData / "images")) {
-    GTEST_SKIP() << "real data absent: " << kData << " (see ../shared/data/README.md)";
+    GTEST_FAIL() << "real data absent: " << kData << " (see ../shared/data/README.md)";
   }
   const fs::path out =
       fs::temp_directory_path() / ("scanplan_recon_brighton_" + std::to_string(::getpid()));

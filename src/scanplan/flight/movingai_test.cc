@@ -107,7 +107,7 @@ TEST_F(MovingAiTest, ScenarioErrorsNameFileAndLine) {
 
 #define REQUIRE_SHARED(path) \
   if (!fs::exists(path))     \
-  GTEST_SKIP() << "real data not found: " << (path).string() << " (see ../shared/data/README.md)"
+  GTEST_FAIL() << "real data not found: " << (path).string() << " (see ../shared/data/README.md)"
 
 // Every query of the Simple map: A*'s cost equals the benchmark's optimum.
 // Takes about 3-5 s in Release on one core (2-core machine shared with a CI run).

@@ -29,7 +29,7 @@ EnuFrame MustCreate(const GeodeticPoint& origin) {
   do {                                                                    \
     const StatusOr<double> probe = GeoidUndulationM(0, 0);                \
     if (probe.status().code() == StatusCode::kFailedPrecondition) {       \
-      GTEST_SKIP() << "EGM96 grid missing: " << probe.status().message(); \
+      GTEST_FAIL() << "EGM96 grid missing: " << probe.status().message(); \
     }                                                                     \
   } while (false)
 

@@ -428,7 +428,7 @@ TEST_F(ColmapModelTest, EmptyModelRoundTrips) {
 // COLMAP itself reads what we write (BIN and TXT) and converts it to the same model.
 TEST_F(ColmapModelTest, ColmapReadsOurFiles) {
   if (!fs::exists(kColmap)) {
-    GTEST_SKIP() << kColmap << " not found; install the Debian package colmap to run this test";
+    GTEST_FAIL() << kColmap << " not found; install the Debian package colmap to run this test";
   }
   const ColmapModel model = MakeModel();
   ASSERT_TRUE(WriteColmapModel(model, dir_ / "ours_bin", ColmapFormat::kBinary).ok());

@@ -181,7 +181,7 @@ std::vector<std::map<std::string, std::string>> ReadCsv(const fs::path& path) {
 
 TEST(ExifRealDataTest, BrightonPhotosMatchExifSummary) {
   const fs::path dir = fs::path(SCANPLAN_SHARED_DATA_DIR) / "drone/brighton_beach";
-  if (!fs::exists(dir / "exif_summary.csv")) GTEST_SKIP() << "real data not found: " << dir;
+  if (!fs::exists(dir / "exif_summary.csv")) GTEST_FAIL() << "real data not found: " << dir;
   const auto rows = ReadCsv(dir / "exif_summary.csv");
   ASSERT_EQ(rows.size(), 18u);
   // Every column the CSV has, with the tolerance its printed precision allows.

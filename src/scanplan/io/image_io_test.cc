@@ -194,7 +194,7 @@ TEST_F(ImageIoTest, ListImageFilesErrors) {
 
 TEST(ImageIoRealDataTest, BrightonPhotos) {
   const fs::path dir = fs::path(SCANPLAN_SHARED_DATA_DIR) / "drone/brighton_beach/images";
-  if (!fs::is_directory(dir)) GTEST_SKIP() << "real data not found: " << dir;
+  if (!fs::is_directory(dir)) GTEST_FAIL() << "real data not found: " << dir;
   StatusOr<std::vector<fs::path>> files = ListImageFiles(dir);
   ASSERT_TRUE(files.ok()) << files.status().ToString();
   ASSERT_EQ(files->size(), 18u);

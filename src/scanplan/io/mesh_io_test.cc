@@ -669,7 +669,7 @@ const fs::path kSharedData = SCANPLAN_SHARED_DATA_DIR;
 
 TEST(MeshIoRealDataTest, HeadScanMapsLipsAndEyebrows) {
   const fs::path dir = kSharedData / "models/headscan";
-  if (!fs::exists(dir / "LeePerrySmith.glb")) GTEST_SKIP() << "real data not found: " << dir;
+  if (!fs::exists(dir / "LeePerrySmith.glb")) GTEST_FAIL() << "real data not found: " << dir;
   StatusOr<TriangleMesh> mesh = ReadMesh(
       dir / "LeePerrySmith.glb", {.texture_path = dir / "Map-COL.jpg", .flip_texture_v = true});
   ASSERT_TRUE(mesh.ok()) << mesh.status().ToString();
@@ -722,7 +722,7 @@ TEST(MeshIoRealDataTest, HeadScanMapsLipsAndEyebrows) {
 TEST(MeshIoRealDataTest, BrightonPointCloudWithColours) {
   const fs::path path =
       kSharedData / "drone/brighton_beach/pointcloud/brighton_pointcloud_every4th.ply";
-  if (!fs::exists(path)) GTEST_SKIP() << "real data not found: " << path;
+  if (!fs::exists(path)) GTEST_FAIL() << "real data not found: " << path;
   Timer timer;
   StatusOr<PointCloud> cloud = ReadPointCloud(path);
   const double seconds = timer.ElapsedSeconds();

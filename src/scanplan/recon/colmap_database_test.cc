@@ -214,7 +214,7 @@ TEST_F(ColmapDatabaseTest, ReadsADatabaseColmapCreated) {
   const fs::path path = dir_ / "created.db";
   const std::string command = "QT_QPA_PLATFORM=offscreen colmap database_creator --database_path " +
                               path.string() + " > /dev/null 2>&1";
-  if (std::system(command.c_str()) != 0) GTEST_SKIP() << "colmap is not installed";
+  if (std::system(command.c_str()) != 0) GTEST_FAIL() << "colmap is not installed";
   const auto contents = ReadColmapDatabase(path);
   ASSERT_TRUE(contents.ok()) << contents.status().message();
   EXPECT_TRUE(contents->images.empty());

@@ -118,7 +118,7 @@ TEST_F(ColmapRunnerTest, CameraArgsFollowColmapOrder) {
 
 TEST_F(ColmapRunnerTest, RealColmapRunsWhenInstalled) {
   auto runner = ColmapRunner::Create({.log_dir = dir_ / "logs"});
-  if (!runner.ok()) GTEST_SKIP() << runner.status().message();
+  if (!runner.ok()) GTEST_FAIL() << runner.status().message();
   const auto run = runner->Run("help", {});
   ASSERT_TRUE(run.ok()) << run.status().message();
   EXPECT_THAT(TailOfFile(run->log_path, 200), HasSubstr("feature_extractor"));

@@ -176,7 +176,7 @@ TEST_F(ReconstructTest, TooFewRegisteredIsFailedPreconditionAndKeepsEarlierResul
   }
   const fs::path poses = PosesFor(names, 160, 120);
   ReconOptions options{.mode = ReconMode::kSfm};
-  if (!ColmapRunner::Create({.log_dir = dir_ / "probe"}).ok()) GTEST_SKIP() << "no colmap";
+  if (!ColmapRunner::Create({.log_dir = dir_ / "probe"}).ok()) GTEST_FAIL() << "no colmap";
   const auto result = Reconstruct(Input(poses), options);
   ASSERT_FALSE(result.ok());
   EXPECT_EQ(result.status().code(), StatusCode::kFailedPrecondition);

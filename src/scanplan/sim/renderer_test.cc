@@ -372,7 +372,7 @@ TEST(RendererTest, VertexColorsAndTwoSidedLighting) {
 // comes out upright, as in preview_render.png.
 TEST(RendererRealDataTest, HeadScanRendersUpright) {
   const fs::path dir = kSharedData / "models/headscan";
-  if (!fs::exists(dir / "LeePerrySmith.glb")) GTEST_SKIP() << "real data not found: " << dir;
+  if (!fs::exists(dir / "LeePerrySmith.glb")) GTEST_FAIL() << "real data not found: " << dir;
   StatusOr<TriangleMesh> mesh = ReadMesh(
       dir / "LeePerrySmith.glb", {.texture_path = dir / "Map-COL.jpg", .flip_texture_v = true});
   ASSERT_TRUE(mesh.ok()) << mesh.status().ToString();

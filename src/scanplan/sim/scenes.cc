@@ -581,6 +581,10 @@ StatusOr<UserScene> SceneFromUserMesh(TriangleMesh mesh, const UserSceneOptions&
     for (Eigen::Vector3f& n : mesh.normals) n = Eigen::Vector3f(n.x(), -n.z(), n.y());
   }
   for (Eigen::Vector3d& p : mesh.positions) p *= options.scale;
+  // Its lowest point on z = 0, the ground's height of every scene here (a
+  // survey's altitude is over it).
+  const double lowest = mesh.BoundingBox().min().z();
+  for (Eigen::Vector3d& p : mesh.positions) p.z() -= lowest;
   const Eigen::AlignedBox3d box = mesh.BoundingBox();
   const double footprint = (box.max().x() - box.min().x()) * (box.max().y() - box.min().y());
   double ground_area = 0.0;

@@ -138,7 +138,8 @@ struct UserScene {
 // "auto" picks y for .gltf and .glb (the glTF specification's +Y up) and
 // z otherwise.
 StatusOr<UpAxis> ParseUpAxis(std::string_view text, const std::filesystem::path& file);
-// Turns `mesh` z up and scales it, then adds the ground where it has none:
+// Turns `mesh` z up, scales it and lifts its lowest point to z = 0 (x and y
+// stay as they are), then adds the ground where it has none:
 // a mesh "has ground" when upward-facing triangles within 0.3 m of its
 // lowest point cover half its footprint. Errors: options.Check(); an empty
 // mesh; the ground's texture (SceneBuilder's).

@@ -125,7 +125,7 @@ TEST(HeldKarpLowerBoundTest, BoundsTheLocalSearchTourAndIsDeterministic) {
 TEST(HeldKarpLowerBoundTest, TsplibBoundsAreBelowAndNearTheOptima) {
   const fs::path values_path = kTsplib / "optimal_values.txt";
   if (!fs::exists(values_path)) {
-    GTEST_SKIP() << "real data not found: " << values_path.string() << " (see shared/data/README)";
+    GTEST_FAIL() << "real data not found: " << values_path.string() << " (see shared/data/README)";
   }
   StatusOr<std::map<std::string, double>> optima = ReadTsplibOptimalValues(values_path);
   ASSERT_TRUE(optima.ok()) << optima.status().message();

@@ -236,7 +236,7 @@ TEST(TsplibTest, MissingFilesAndBadOptimalValues) {
 TEST(TsplibTest, ShippedOptimalToursHaveTheOptimalLengths) {
   const fs::path values_path = kTsplib / "optimal_values.txt";
   if (!fs::exists(values_path)) {
-    GTEST_SKIP() << "real data not found: " << values_path.string()
+    GTEST_FAIL() << "real data not found: " << values_path.string()
                  << " (see ../shared/data/README.md)";
   }
   const StatusOr<std::map<std::string, double>> values = ReadTsplibOptimalValues(values_path);
