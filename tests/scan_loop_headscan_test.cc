@@ -36,7 +36,7 @@ TEST(ScanLoopHeadscanTest, AUsersGltfStatueIsScannedToNinetyPercent) {
   const CliResult run =
       RunCli("scan --scene " + (data / "LeePerrySmith.glb").string() +
              " --scale 1.2587 --scene-texture " + (data / "Map-COL.jpg").string() +
-             " --flip-texture-v --altitude 22 @EXTRA@ --no-baseline --out " + work.string());
+             " --flip-texture-v --altitude 22 --no-baseline --out " + work.string());
   ASSERT_EQ(run.exit_code, 0) << run.err;
   std::printf("%s", run.out.c_str());
   const nlohmann::json report = nlohmann::json::parse(ReadWholeFile(work / "report.json"));
