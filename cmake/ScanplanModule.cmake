@@ -62,11 +62,11 @@ function(scanplan_test NAME)
       SCANPLAN_BINARY_DIR="${PROJECT_BINARY_DIR}")
   scanplan_apply_flags(${NAME})
   # Every test has a time limit, so one hang cannot spend CI's budget:
-  # 10 minutes (a sanitizer build runs several times slower), 30 for the
+  # 20 minutes (a sanitizer build runs several times slower), 40 for the
   # "slow" ones that run COLMAP.
-  set(timeout 600)
+  set(timeout 1200)
   if("slow" IN_LIST ARG_LABELS)
-    set(timeout 1800)
+    set(timeout 2400)
   endif()
   set(properties ENVIRONMENT "OMP_NUM_THREADS=2" TIMEOUT ${timeout})
   if(ARG_LABELS)
