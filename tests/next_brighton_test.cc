@@ -11,7 +11,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <exiv2/exiv2.hpp>
 #include <filesystem>
+#include <functional>
+#include <iterator>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
@@ -125,6 +128,32 @@ TEST(NextBadInputTest, NamedWithExitOne) {
                                   (dir / "out").string() + " --format plan,mavlink");
   EXPECT_EQ(format.exit_code, 1);
   EXPECT_THAT(format.err, HasSubstr("--format"));
+  // Two photos, the second's EXIF edited: another camera model, then no GPS.
+  fs::create_directories(dir / "two");
+  fs::copy_file(kData / "images" / "DJI_0018.JPG", dir / "two" / "DJI_0018.JPG");
+  fs::copy_file(kData / "images" / "DJI_0019.JPG", dir / "two" / "DJI_0019.JPG");
+  auto edit = [&](const std::function<void(Exiv2::ExifData&)>& change) {
+    auto image = Exiv2::ImageFactory::open((dir / "two" / "DJI_0019.JPG").string());
+    image->readMetadata();
+    change(image->exifData());
+    image->writeMetadata();
+  };
+  edit([](Exiv2::ExifData& exif) { exif["Exif.Image.Model"] = "FC6310"; });
+  const CliResult cameras =
+      RunCli("next --photos " + (dir / "two").string() + " --out " + (dir / "out").string());
+  EXPECT_EQ(cameras.exit_code, 1);
+  EXPECT_THAT(cameras.err, HasSubstr("DJI_0019.JPG: taken with DJI FC6310"));
+  EXPECT_THAT(cameras.err, HasSubstr("one camera per run"));
+  edit([](Exiv2::ExifData& exif) {
+    for (auto it = exif.begin(); it != exif.end();) {
+      it = it->groupName() == "GPSInfo" ? exif.erase(it) : std::next(it);
+    }
+    exif["Exif.Image.Model"] = "FC300S";
+  });
+  const CliResult no_gps =
+      RunCli("next --photos " + (dir / "two").string() + " --out " + (dir / "out").string());
+  EXPECT_EQ(no_gps.exit_code, 1);
+  EXPECT_THAT(no_gps.err, HasSubstr("DJI_0019.JPG: has no GPS position"));
   fs::remove_all(dir);
 }
 

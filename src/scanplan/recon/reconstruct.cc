@@ -199,6 +199,7 @@ StatusOr<Inputs> LoadInputs(const ReconInput& input, const ReconOptions& options
       frame = created;
     }
     std::optional<ExifData> first_exif;
+    fs::path first_exif_photo;
     for (Photo& photo : inputs.photos) {
       StatusOr<ExifData> read = ReadExif(photo.path);
       if (!read.ok()) {
@@ -245,7 +246,21 @@ StatusOr<Inputs> LoadInputs(const ReconInput& input, const ReconOptions& options
         photo.prior_cam_from_world = CamFromWorldFromYawPitch(
             *photo.reference_center, *exif.gimbal_yaw_deg, *exif.gimbal_pitch_deg);
       }
-      if (!first_exif) first_exif = exif;
+      if (!first_exif) {
+        first_exif = exif;
+        first_exif_photo = photo.path;
+      } else if (!options.camera &&
+                 (exif.make != first_exif->make || exif.model != first_exif->model ||
+                  exif.focal_length_mm != first_exif->focal_length_mm)) {
+        // One camera per run: the intrinsics come from the first photo's EXIF.
+        return InvalidArgumentError(fmt::format(
+            "{}: taken with {} {} at {} mm, but {} with {} {} at {} mm; scanplan reconstructs "
+            "one camera per run (put each camera's photos in a folder of its own)",
+            photo.path.string(), exif.make, exif.model,
+            exif.focal_length_mm ? fmt::format("{:g}", *exif.focal_length_mm) : "?",
+            first_exif_photo.filename().string(), first_exif->make, first_exif->model,
+            first_exif->focal_length_mm ? fmt::format("{:g}", *first_exif->focal_length_mm) : "?"));
+      }
     }
     inputs.origin = frame->Origin();
     inputs.camera =
