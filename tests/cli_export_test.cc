@@ -286,6 +286,13 @@ TEST_F(CliExportInputTest, BadInputExitsOneWithAClearMessage) {
   }
   EXPECT_FALSE(fs::exists(Path("x.plan")));
   EXPECT_FALSE(fs::exists(Path("x.kmz")));
+  // A number too large for a double is bad input named by its file, not an
+  // internal error (the JSON library's out_of_range).
+  std::ofstream(Path("huge.json")) << R"({"format": "scanplan-mission", "version": 1e400})";
+  const CliResult huge = RunCli("export --mission " + Path("huge.json") +
+                                " --origin 47,8,400 --format plan --out " + Path("y.plan"));
+  EXPECT_EQ(huge.exit_code, 1) << huge.err;
+  EXPECT_THAT(huge.err, HasSubstr("huge.json"));
   // And the same mission with an origin exports.
   const CliResult good =
       RunCli("export" + mission + " --origin 47,8,400 --format plan --out " + Path("x.plan"));

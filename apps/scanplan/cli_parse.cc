@@ -107,7 +107,7 @@ StatusOr<Polygon2d> RoiFromGeoJson(std::string_view text, std::string_view optio
   nlohmann::json json;
   try {
     json = nlohmann::json::parse(text);
-  } catch (const nlohmann::json::parse_error& e) {
+  } catch (const nlohmann::json::exception& e) {
     return InvalidArgumentError(fmt::format("{}: {}: broken GeoJSON: {}", option, file, e.what()));
   }
   auto fail = [&](const std::string& path, const std::string& what) {

@@ -105,7 +105,7 @@ StatusOr<ordered_json> ReadStepJson(const fs::path& path, std::string_view what)
   ASSIGN_OR_RETURN(const std::string text, ReadTextFile(path, what));
   try {
     return ordered_json::parse(text);
-  } catch (const ordered_json::parse_error& e) {
+  } catch (const ordered_json::exception& e) {
     return DataLossError(fmt::format("{}: not valid JSON: {}", path.string(), e.what()));
   }
 }

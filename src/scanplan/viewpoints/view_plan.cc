@@ -121,7 +121,7 @@ StatusOr<ViewPlan> ReadViewPlan(const std::filesystem::path& path) {
   ordered_json json;
   try {
     json = ordered_json::parse(text);
-  } catch (const ordered_json::parse_error& e) {
+  } catch (const ordered_json::exception& e) {
     return DataLossError(fmt::format("{}: not valid JSON: {}", path.string(), e.what()));
   }
   return ViewPlanFromJson(json, path.string());
