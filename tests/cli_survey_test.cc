@@ -142,6 +142,10 @@ TEST_F(CliSurveyTest, BadInputExitsWithOneAndSaysWhy) {
       {roi + " --altitude 20 --camera FISHEYE,640,480,500", "unknown camera model 'FISHEYE'"},
       {roi + " --altitude 20 --camera nikon", "--camera: 'nikon' is neither a preset"},
       {roi + " --altitude 20 --home 1,2" + cam, "--home: '1,2' is not three numbers"},
+      // Finite but absurd: never written as a mission (its exports would
+      // hold inf or null heights).
+      {roi + " --altitude 20 --home 1e308,0,0" + cam, "more than 1000 km from the local frame"},
+      {roi + " --altitude 20 --ground-height 1e308" + cam, "is not a ground height"},
   };
   for (const Case& c : cases) {
     const CliResult result = RunCli("survey" + c.args + Out("bad.json"));

@@ -51,6 +51,16 @@ double Mission::PathLengthM() const {
 
 Status Mission::Validate() const {
   if (!home_in_enu.allFinite()) return InvalidArgumentError("home is not finite");
+  // A local frame: a point farther than this from its origin is a bad input
+  // (an absurd --home), never a flight; exports would write inf or null.
+  const auto too_far = [](const Eigen::Vector3d& p) {
+    return p.cwiseAbs().maxCoeff() > kMaxMissionCoordinateM;
+  };
+  if (too_far(home_in_enu)) {
+    return InvalidArgumentError(fmt::format(
+        "home ({}, {}, {}) is more than {:g} km from the local frame's origin", home_in_enu.x(),
+        home_in_enu.y(), home_in_enu.z(), kMaxMissionCoordinateM / 1000.0));
+  }
   if (takeoff_in_enu) {
     const Eigen::Vector3d& takeoff = *takeoff_in_enu;
     if (!takeoff.allFinite()) return InvalidArgumentError("takeoff is not finite");
@@ -70,6 +80,11 @@ Status Mission::Validate() const {
       const std::string where = fmt::format("flights[{}].waypoints[{}]", f, w);
       if (!waypoint.position_in_enu.allFinite()) {
         return InvalidArgumentError(where + ".position is not finite");
+      }
+      if (too_far(waypoint.position_in_enu)) {
+        return InvalidArgumentError(fmt::format("{}.position is more than {:g} km from the local "
+                                                "frame's origin",
+                                                where, kMaxMissionCoordinateM / 1000.0));
       }
       if (!(waypoint.yaw_deg >= 0.0 && waypoint.yaw_deg < 360.0)) {
         return InvalidArgumentError(

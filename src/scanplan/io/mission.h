@@ -62,6 +62,11 @@ struct Flight {
   std::vector<Waypoint> waypoints;  // in flying order, home excluded
 };
 
+// The farthest a mission's point may lie from its local ENU frame's
+// origin, metres per axis: 1000 km, far past any flight, short of where
+// the local frame stops being one.
+inline constexpr double kMaxMissionCoordinateM = 1e6;
+
 struct Mission {
   std::optional<GeodeticPoint> origin;  // geographic anchor of the ENU frame
   // Where every flight starts and ends: a hover point (or the ground).
@@ -85,8 +90,9 @@ struct Mission {
   Eigen::Vector3d TakeoffInEnu() const { return takeoff_in_enu.value_or(home_in_enu); }
 
   // OK, or INVALID_ARGUMENT naming the flight and waypoint index and the
-  // field that is wrong (non-finite value, speed <= 0, hold < 0, yaw outside
-  // [0, 360), pitch outside [-90, 90]), or a take-off not directly below home.
+  // field that is wrong (non-finite value, a coordinate beyond
+  // kMaxMissionCoordinateM, speed <= 0, hold < 0, yaw outside [0, 360),
+  // pitch outside [-90, 90]), or a take-off not directly below home.
   Status Validate() const;
 };
 

@@ -322,6 +322,11 @@ Status SurveyOptions::Check() const {
     }
   }
   if (!std::isfinite(ground_height_m)) return NotFinite("ground_height_m", ground_height_m);
+  if (std::abs(ground_height_m) > 10000.0) {
+    return InvalidArgumentError(fmt::format(
+        "SurveyOptions::ground_height_m = {} m is not a ground height (|h| <= 10 km)",
+        ground_height_m));
+  }
   if (!(speed_mps > 0.0 && std::isfinite(speed_mps))) {
     return InvalidArgumentError(
         fmt::format("SurveyOptions::speed_mps = {} must be > 0 (metres per second)", speed_mps));
@@ -403,9 +408,11 @@ StatusOr<Mission> PlanSurvey(const Polygon2d& roi, const Camera& camera,
   RETURN_IF_ERROR(options.Check());
   RETURN_IF_ERROR(ValidateRoi(roi));
   RETURN_IF_ERROR(camera.Validate().WithContext("survey camera"));
-  if (!home.allFinite()) {
-    return InvalidArgumentError(
-        fmt::format("survey home ({}, {}, {}) is not finite", home.x(), home.y(), home.z()));
+  if (!home.allFinite() || home.cwiseAbs().maxCoeff() > kMaxMissionCoordinateM) {
+    return InvalidArgumentError(fmt::format(
+        "survey home ({}, {}, {}) is not finite or more than {:g} km from the local frame's "
+        "origin",
+        home.x(), home.y(), home.z(), kMaxMissionCoordinateM / 1000.0));
   }
 
   // Height from the GSD: GSD = distance / focal_px (nadir: distance = altitude).
