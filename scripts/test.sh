@@ -1,7 +1,10 @@
 #!/usr/bin/env bash
 # Installs the dependencies, builds, and runs every test.
 #   scripts/test.sh             Release build, all tests (CTest)
-#   scripts/test.sh --sanitize  the same under ASan+UBSan
+#   scripts/test.sh --sanitize  the unit and CLI tests under ASan+UBSan (not the
+#                               "slow" ones that run COLMAP for minutes: the
+#                               Release run has them; under the sanitizers they
+#                               take 3-20 minutes each)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -16,4 +19,6 @@ if [ "${1:-}" = "--sanitize" ]; then
 else
   ./scripts/build.sh
 fi
-ctest --test-dir "$build_dir" --output-on-failure -j "$(nproc)"
+labels=()
+if [ "$build_dir" = build-asan ]; then labels=(-LE slow); fi
+ctest --test-dir "$build_dir" --output-on-failure -j "$(nproc)" "${labels[@]}"
