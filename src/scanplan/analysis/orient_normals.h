@@ -2,9 +2,9 @@
 
 // Consistent orientation of a point cloud's estimated normals: the normals
 // of TargetsFromPointCloud (targets.h) come from a principal axis, whose
-// sign says nothing; turning them all towards one point above the scene
-// turns half of a closed object's normals inwards (a statue's back faces
-// the hint's other side), and views planned along them land inside it.
+// sign says nothing; no single viewpoint hint can orient a closed object
+// (its far side faces away from any one point), and views planned along
+// inward normals land inside it.
 //
 // The orientation propagates along the minimum spanning tree of the
 // points' k-nearest-neighbour graph, weighted by how far from parallel two

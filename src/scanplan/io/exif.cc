@@ -8,6 +8,7 @@
 #include <mutex>
 #include <string_view>
 
+#include "scanplan/geometry/geodesy.h"
 #include "scanplan/io/image_io.h"
 #include "scanplan/util/log.h"
 
@@ -173,6 +174,26 @@ StatusOr<HeightReference> ParseHeightReference(std::string_view text) {
   return InvalidArgumentError(fmt::format(
       "unknown height reference \"{}\": \"ellipsoid\" (WGS84) or \"egm96\" (mean sea level)",
       text));
+}
+
+StatusOr<double> EllipsoidalGpsAltitudeM(const ExifData& exif,
+                                         std::optional<HeightReference> reference,
+                                         std::string_view source) {
+  if (!exif.has_gps() || !exif.altitude_m) {
+    return InvalidArgumentError(fmt::format(
+        "{}: has no GPS position (latitude, longitude and altitude) in its EXIF", source));
+  }
+  if (!reference) reference = GpsAltitudeReferenceOf(exif);
+  if (!reference) {
+    return InvalidArgumentError(
+        fmt::format("{}: a {} {} whose GPS altitude reference is not known here; say whether its "
+                    "altitudes are above the WGS84 ellipsoid or mean sea level (--altitude-ref "
+                    "ellipsoid|egm96)",
+                    source, exif.make.empty() ? std::string("camera") : exif.make,
+                    exif.model.empty() ? std::string("(no model)") : exif.model));
+  }
+  if (*reference == HeightReference::kEllipsoid) return *exif.altitude_m;
+  return EllipsoidalFromAmslM(*exif.latitude_deg, *exif.longitude_deg, *exif.altitude_m);
 }
 
 std::optional<HeightReference> GpsAltitudeReferenceOf(const ExifData& exif) {

@@ -50,7 +50,7 @@ struct ExifData {
   bool has_gps() const { return latitude_deg.has_value() && longitude_deg.has_value(); }
 };
 
-// What a GPS altitude is measured from.
+// The vertical datum of a GPS altitude.
 enum class HeightReference {
   kEllipsoid,  // the WGS84 ellipsoid (what GPS receivers measure)
   kEgm96,      // mean sea level: the EGM96 geoid (what maps and flight apps call AMSL)
@@ -60,15 +60,20 @@ std::string_view HeightReferenceName(HeightReference reference);
 // The inverse of HeightReferenceName; INVALID_ARGUMENT naming the text.
 StatusOr<HeightReference> ParseHeightReference(std::string_view text);
 
-// The reference of a camera's EXIF GPSAltitude, where its maker documents it
-// or a real flight measured it; nullopt for a make not known here (the
-// caller must be told). EXIF says "above sea level" and DJI documents AMSL
-// (EGM96), but the Phantom 3 (models FC300S, FC300X, FC300C) writes
-// ellipsoidal heights: the Brighton Beach flight's take-off point, at
-// GPSAltitude minus RelativeAltitude = 158 m, is 187 m AMSL on the shore of
-// Lake Superior (183 m) only as an ellipsoidal height (geoid -28.7 m
-// there); as AMSL it would lie 25 m under the lake.
+// The datum of a camera's EXIF GPSAltitude: DJI's documented AMSL (EGM96),
+// except the Phantom 3 (models FC300S, FC300X, FC300C), which writes
+// ellipsoidal heights (the evidence is in docs/experiments.md); nullopt for
+// any other make, which the caller must name. EXIF itself says only "above
+// sea level", so a guess would put heights off by the geoid (tens of m).
 std::optional<HeightReference> GpsAltitudeReferenceOf(const ExifData& exif);
+// The photo's GPS altitude as a WGS84 ellipsoidal height (the ENU frames'),
+// metres: in `reference` when given, else in its camera's datum
+// (GpsAltitudeReferenceOf), converted through EGM96 once. Errors
+// (INVALID_ARGUMENT naming `source`): no GPS position or altitude; a camera
+// whose datum is not known and no `reference`; GeoidUndulationM's.
+StatusOr<double> EllipsoidalGpsAltitudeM(const ExifData& exif,
+                                         std::optional<HeightReference> reference,
+                                         std::string_view source);
 
 // Reads the EXIF and XMP metadata of the image at `path` (JPEG, TIFF, PNG,
 // and the other formats Exiv2 knows).

@@ -153,12 +153,8 @@ StatusOr<NextFlightResult> PlanNextFlight(const NextFlightOptions& o,
   const ExifData& exif = first.second;
   std::optional<double> takeoff_h;  // ellipsoidal
   if (exif.altitude_m && exif.relative_altitude_m) {
-    const std::optional<HeightReference> reference =
-        o.altitude_reference ? o.altitude_reference : GpsAltitudeReferenceOf(exif);
-    double h = *exif.altitude_m;
-    if (reference == HeightReference::kEgm96) {
-      ASSIGN_OR_RETURN(h, EllipsoidalFromAmslM(*exif.latitude_deg, *exif.longitude_deg, h));
-    }
+    ASSIGN_OR_RETURN(const double h,
+                     EllipsoidalGpsAltitudeM(exif, o.altitude_reference, first.first.string()));
     takeoff_h = h - *exif.relative_altitude_m;
   }
   const double lat = o.home_lat_lon ? o.home_lat_lon->first : *exif.latitude_deg;

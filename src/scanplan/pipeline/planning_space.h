@@ -73,8 +73,8 @@ struct PlanningSpace {
 };
 
 // views.json's "predicted": the coverage of `preview` inside `roi` by the
-// photos of `model` and the views of `plan`, measured as the truth is
-// (`flyable`, when given, as the coverable test's reach). Errors:
+// photos of `model` and the views of `plan`, by the same coverage test as
+// the ground truth's (`flyable`, when given, as the coverable test's reach). Errors:
 // ComputeCoverage's.
 StatusOr<nlohmann::ordered_json> PredictedCoverage(const TriangleMesh& preview,
                                                    const ColmapModel& model, const ViewPlan& plan,

@@ -3,7 +3,7 @@
 // The comparisons after the loop (a second driver over the step executor):
 //   baseline_qgc/   what a QGroundControl user flies: the survey plus a
 //                   Structure Scan with as many photos as the loop took,
-//                   flown, measured and reported like an iteration
+//                   flown and reported with an iteration's figures
 //                   (iteration -1); sweep.json: its coverage with 1-4 times
 //                   the rings, from the planned poses;
 //   baseline_pro/   the strong baseline, what a professional flies without

@@ -216,22 +216,9 @@ StatusOr<Inputs> LoadInputs(const ReconInput& input, const ReconOptions& options
             "needs every photo geotagged (or give the poses as a COLMAP model with --poses)",
             photo.path.string()));
       }
-      const std::optional<HeightReference> reference = options.gps_altitude_reference
-                                                           ? options.gps_altitude_reference
-                                                           : GpsAltitudeReferenceOf(exif);
-      if (!reference) {
-        return InvalidArgumentError(fmt::format(
-            "{}: a {} {} whose GPS altitude reference is not known here; say whether its "
-            "altitudes are above the WGS84 ellipsoid or mean sea level (--altitude-ref "
-            "ellipsoid|egm96)",
-            photo.path.string(), exif.make.empty() ? std::string("camera") : exif.make,
-            exif.model.empty() ? std::string("(no model)") : exif.model));
-      }
-      double height_m = *exif.altitude_m;
-      if (*reference == HeightReference::kEgm96) {
-        ASSIGN_OR_RETURN(height_m, EllipsoidalFromAmslM(*exif.latitude_deg, *exif.longitude_deg,
-                                                        *exif.altitude_m));
-      }
+      ASSIGN_OR_RETURN(
+          const double height_m,
+          EllipsoidalGpsAltitudeM(exif, options.gps_altitude_reference, photo.path.string()));
       const GeodeticPoint position{.latitude_deg = *exif.latitude_deg,
                                    .longitude_deg = *exif.longitude_deg,
                                    .height_m = height_m};
