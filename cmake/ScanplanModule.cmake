@@ -17,6 +17,11 @@ function(scanplan_apply_flags target)
                                              -fno-omit-frame-pointer)
     target_link_options(${target} PUBLIC -fsanitize=address,undefined)
   endif()
+  if(SCANPLAN_FUZZ)
+    # Coverage counters for libFuzzer in every object; the fuzz/ targets link the
+    # fuzzer itself, the tests link only the sanitizer runtime's no-op hooks.
+    target_compile_options(${target} PRIVATE -fsanitize=fuzzer-no-link)
+  endif()
 endfunction()
 
 function(scanplan_module NAME)

@@ -8,6 +8,8 @@ cd "$(dirname "$0")/.."
 packages=(
   # toolchain
   build-essential cmake ninja-build pkg-config git
+  # the sanitizer and fuzzing build (scripts/build.sh --sanitize, scripts/fuzz.sh)
+  clang-14 libclang-rt-14-dev libomp-14-dev
   # test and benchmark
   libgtest-dev libgmock-dev libbenchmark-dev
   # core libraries (see DESIGN.md "Chosen dependencies")

@@ -71,5 +71,37 @@ TEST_F(CliBenchPathTest, BadFiles) {
   EXPECT_EQ(RunCli("bench path " + map.string()).exit_code, 2);  // scenario missing
 }
 
+// A walled-in goal made A* search every free cell of a large map (past 120 s):
+// --max-expansions bounds each search and the run fails naming the query.
+TEST_F(CliBenchPathTest, AWalledInGoalStopsAtTheExpansionLimit) {
+  // 20 x 20 x 20 free cells; the goal (10, 10, 10) is boxed in by its 26 neighbours.
+  std::string walls = "voxel 20 20 20\n";
+  for (int dx = -1; dx <= 1; ++dx) {
+    for (int dy = -1; dy <= 1; ++dy) {
+      for (int dz = -1; dz <= 1; ++dz) {
+        if (dx != 0 || dy != 0 || dz != 0) {
+          walls += std::to_string(10 + dx) + " " + std::to_string(10 + dy) + " " +
+                   std::to_string(10 + dz) + "\n";
+        }
+      }
+    }
+  }
+  const fs::path map = Write("walled.3dmap", walls);
+  const fs::path scen = Write("walled.3dscen", "version 1\nwalled.3dmap\n0 0 0 10 10 10 17.3 1\n");
+  const CliResult limited =
+      RunCli("bench path " + map.string() + " " + scen.string() + " --max-expansions 1000");
+  EXPECT_EQ(limited.exit_code, 1);
+  EXPECT_THAT(limited.err, HasSubstr("walled.3dscen:3: A* stopped after 1000 expanded cells"));
+  EXPECT_THAT(limited.err, HasSubstr("--max-expansions = 1000"));
+  // Without the limit biting, the whole free component (8000 - 27 cells) is
+  // searched and the query counts as a mismatch (no path), exit 0.
+  const CliResult whole = RunCli("bench path " + map.string() + " " + scen.string() + " --json");
+  ASSERT_EQ(whole.exit_code, 0) << whole.err;
+  EXPECT_EQ(nlohmann::json::parse(whole.out)["mismatches"], 1);
+  EXPECT_EQ(RunCli("bench path " + map.string() + " " + scen.string() + " --max-expansions 0")
+                .exit_code,
+            1);
+}
+
 }  // namespace
 }  // namespace scanplan

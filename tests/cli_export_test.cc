@@ -277,7 +277,7 @@ TEST_F(CliExportInputTest, BadInputExitsOneWithAClearMessage) {
        "none.json"},
       {"export" + mission + " --origin 47,8,400 --format wpml --out " + Path("x.kmz") +
            " --settle -1",
-       "settle_s = -1"},
+       "--settle = -1 is outside [0, 60]"},
   };
   for (const Case& c : cases) {
     const CliResult result = RunCli(c.args);

@@ -16,6 +16,7 @@
 #include "scanplan/io/colmap_model.h"
 #include "scanplan/io/mesh_io.h"
 #include "scanplan/io/mission.h"
+#include "scanplan/mission/mission_time.h"
 #include "scanplan/viewpoints/test_scene.h"
 #include "scanplan/viewpoints/view_plan.h"
 
@@ -176,6 +177,19 @@ TEST_F(CliPlanTest, ShortBatterySplitsIntoSeveralFlights) {
   ASSERT_TRUE(mission.ok());
   EXPECT_GE(mission->flights.size(), 2u);
   EXPECT_EQ(mission->NumCaptures(), 8u);
+  // Every flight, home to home with take-off, hovers, photos and landing,
+  // fits the battery by the flight-time model plan uses (its defaults).
+  StatusOr<FlightTimeModel> model = FlightTimeModel::Create();
+  ASSERT_TRUE(model.ok());
+  const MissionTime time = EstimateMissionTime(*mission, *model);
+  ASSERT_EQ(time.flight_s.size(), mission->flights.size());
+  for (size_t f = 0; f < time.flight_s.size(); ++f) {
+    EXPECT_LE(time.flight_s[f], limit) << "flight " << f << " is longer than the battery";
+    EXPECT_GT(time.flight_s[f], 0.0) << "flight " << f;
+  }
+  // The estimate is the one plan wrote, and splitting costs extra trips home.
+  EXPECT_NEAR(time.total_s, mission->metadata["summary"]["time_s"].get<double>(), 1e-6);
+  EXPECT_GT(time.total_s, one_flight_s);
 }
 
 TEST_F(CliPlanTest, SameInputsGiveTheSameMissionByteForByte) {

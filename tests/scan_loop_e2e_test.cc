@@ -13,7 +13,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
-#include "scanplan/io/file_util.h"
+#include "scanplan/util/file_util.h"
 #include "scanplan/io/obj_writer.h"
 #include "scanplan/pipeline/scan_loop.h"
 #include "scanplan/pipeline/scan_view.h"

@@ -17,6 +17,7 @@
 #include "bench.h"
 #include "scanplan/flight/movingai.h"
 #include "scanplan/flight/path_search.h"
+#include "scanplan/io/json_fields.h"
 #include "scanplan/util/timer.h"
 
 namespace scanplan::cli {
@@ -26,6 +27,7 @@ struct BenchPathArgs {
   std::string map;
   std::string scenario;
   int64_t limit = 0;
+  int64_t max_expansions = 20'000'000;
   bool json = false;
 };
 
@@ -34,6 +36,11 @@ Status Run(const BenchPathArgs& args) {
     return InvalidArgumentError(
         fmt::format("--limit = {} must be >= 0 (0 = every query)", args.limit));
   }
+  if (args.max_expansions < 1) {
+    return InvalidArgumentError(
+        fmt::format("--max-expansions = {} must be >= 1", args.max_expansions));
+  }
+  const PathSearchOptions search{.max_expansions = args.max_expansions};
   ASSIGN_OR_RETURN(const VoxelGrid grid, ReadMovingAiMap(args.map));
   ASSIGN_OR_RETURN(const MovingAiScenario scenario, ReadMovingAiScenario(args.scenario));
   size_t count = scenario.queries.size();
@@ -57,12 +64,21 @@ Status Run(const BenchPathArgs& args) {
       }
     }
     Timer timer;
-    const GridPath astar = searcher.AStar(query.start, query.goal);
+    const GridPath astar = searcher.AStar(query.start, query.goal, search);
     astar_seconds += timer.ElapsedSeconds();
     expanded += astar.expanded;
     timer.Restart();
-    const GridPath theta = searcher.LazyThetaStar(query.start, query.goal);
+    const GridPath theta = searcher.LazyThetaStar(query.start, query.goal, search);
     theta_seconds += timer.ElapsedSeconds();
+    for (const GridPath* path : {&astar, &theta}) {
+      if (path->outcome == SearchOutcome::kExpansionLimit) {
+        return FailedPreconditionError(fmt::format(
+            "{}:{}: {} stopped after {} expanded cells without reaching the goal (raise "
+            "--max-expansions = {})",
+            args.scenario, query.line, path == &astar ? "A*" : "Lazy Theta*", path->expanded,
+            args.max_expansions));
+      }
+    }
     const double error = astar.found() ? std::abs(astar.cost - query.optimal_cost) : INFINITY;
     max_abs_error = std::max(max_abs_error, error);
     if (!(error <= 1e-6 * std::max(1.0, query.optimal_cost))) ++mismatches;
@@ -83,10 +99,10 @@ Status Run(const BenchPathArgs& args) {
       {"astar_expanded_mean", static_cast<double>(expanded) / n},
   };
   if (args.json) {
-    std::fputs((out.dump(2) + "\n").c_str(), stdout);
+    std::fputs((JsonText(out, 2) + "\n").c_str(), stdout);
   } else {
     for (const auto& [key, value] : out.items()) {
-      std::fputs(fmt::format("{}: {}\n", key, value.dump()).c_str(), stdout);
+      std::fputs(fmt::format("{}: {}\n", key, JsonText(value)).c_str(), stdout);
     }
   }
   return OkStatus();
@@ -103,6 +119,10 @@ Command AddBenchPath(CLI::App& bench) {
   sub->add_option("map", args->map, "Moving AI map (MAP.3dmap)")->required();
   sub->add_option("scenario", args->scenario, "Its queries (MAP.3dmap.3dscen)")->required();
   sub->add_option("--limit", args->limit, "Only the first N queries (0 = all)")
+      ->capture_default_str();
+  sub->add_option("--max-expansions", args->max_expansions,
+                  "A query whose search expands more cells fails the run (a walled-in goal "
+                  "on a large map would search every free cell)")
       ->capture_default_str();
   sub->add_flag("--json", args->json, "Print JSON");
   return {.name = "bench path", .app = sub, .run = [args] { return Run(*args); }};

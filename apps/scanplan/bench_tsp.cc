@@ -41,6 +41,7 @@
 #include "scanplan/tour/tsplib.h"
 #include "scanplan/util/random.h"
 #include "scanplan/util/timer.h"
+#include "scanplan/io/json_fields.h"
 
 namespace scanplan::cli {
 namespace {
@@ -202,9 +203,9 @@ Status Run(const BenchTspArgs& args) {
     out["bound_seconds"] = timer.ElapsedSeconds();
   }
   if (args.json) {
-    fmt::print("{}\n", out.dump(2));
+    fmt::print("{}\n", JsonText(out, 2));
   } else {
-    for (const auto& [key, value] : out.items()) fmt::print("{}: {}\n", key, value.dump());
+    for (const auto& [key, value] : out.items()) fmt::print("{}: {}\n", key, JsonText(value));
   }
   return OkStatus();
 }

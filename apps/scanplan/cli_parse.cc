@@ -9,7 +9,8 @@
 #include <optional>
 #include <vector>
 
-#include "scanplan/io/file_util.h"
+#include "scanplan/util/file_util.h"
+#include "scanplan/io/json_fields.h"
 
 namespace scanplan::cli {
 namespace {
@@ -151,7 +152,7 @@ StatusOr<Polygon2d> RoiFromGeoJson(std::string_view text, std::string_view optio
     const nlohmann::json& p = rings[0][i];
     if (!p.is_array() || p.size() < 2 || p.size() > 3 || !p[0].is_number() || !p[1].is_number()) {
       return fail(fmt::format("{}.coordinates[0][{}]", path, i),
-                  fmt::format("= {} is not [x, y]", p.dump()));
+                  fmt::format("= {} is not [x, y]", JsonText(p)));
     }
     roi.vertices.emplace_back(p[0].get<double>(), p[1].get<double>());
   }

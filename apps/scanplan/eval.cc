@@ -29,6 +29,7 @@
 #include "scanplan/io/colmap_model.h"
 #include "scanplan/io/mesh_io.h"
 #include "scanplan/util/timer.h"
+#include "scanplan/io/json_fields.h"
 
 namespace scanplan::cli {
 namespace {
@@ -163,7 +164,7 @@ Status RunCoverage(const CoverageArgs& args) {
     json["materials"] = MaterialCoverageJson(CoverageByMaterial(result, measured));
     json["spacing_m"] = args.spacing_m;
     json["seconds"] = {{"read", read_s}, {"coverage", compute_s}};
-    std::printf("%s\n", json.dump(2).c_str());
+    std::printf("%s\n", JsonText(json, 2).c_str());
   } else {
     std::printf(
         "%s\n",
@@ -305,7 +306,7 @@ Status RunRecon(const ReconArgs& args) {
                          {"kind", kind}};
     json.update(ReconMetricsJson(m));
     json["seconds"] = seconds;
-    std::printf("%s\n", json.dump(2).c_str());
+    std::printf("%s\n", JsonText(json, 2).c_str());
   } else {
     std::string per_threshold;
     for (size_t k = 0; k < m.thresholds_m.size(); ++k) {

@@ -14,8 +14,9 @@
 
 #include "cli_parse.h"
 #include "command.h"
+#include "flag_names.h"
 #include "scanplan/geometry/geodesy.h"
-#include "scanplan/io/file_util.h"
+#include "scanplan/util/file_util.h"
 #include "scanplan/io/mission.h"
 
 namespace scanplan::cli {
@@ -95,10 +96,22 @@ Status Run(const ExportArgs& args) {
 
   ASSIGN_OR_RETURN(const ExportResult result, ExportMission(mission, out.stem().string(), options));
   const std::vector<ExportedFile>& files = result.files;
+  // The whole set replaces an earlier export of this name and format: no
+  // stale flight file of a larger earlier mission is left to be flown.
+  std::vector<NamedFile> set;
+  for (const ExportedFile& file : files) set.push_back({.name = file.name, .bytes = file.bytes});
+  const fs::path folder = out.has_parent_path() ? out.parent_path() : fs::path(".");
+  const std::string stem = out.stem().string();
+  ASSIGN_OR_RETURN(const std::vector<std::string> removed,
+                   ReplaceFileSet(folder, set, [&](std::string_view name) {
+                     return IsExportFileName(name, stem, options.format);
+                   }));
   for (const ExportedFile& file : files) {
-    const fs::path path = out.parent_path() / file.name;
-    RETURN_IF_ERROR(WriteFileAtomically(path, file.bytes));
-    std::printf("wrote %s (%zu bytes)\n", path.string().c_str(), file.bytes.size());
+    std::printf("wrote %s (%zu bytes)\n", (folder / file.name).string().c_str(), file.bytes.size());
+  }
+  for (const std::string& name : removed) {
+    std::printf("removed %s (a file of an earlier export this one replaces)\n",
+                (folder / name).string().c_str());
   }
   std::printf("%s: %zu flight(s), %zu waypoints, %zu photos -> %zu %s file(s)\n",
               args.mission.c_str(), mission.flights.size(), mission.NumWaypoints(),
@@ -106,6 +119,11 @@ Status Run(const ExportArgs& args) {
               std::string(ExportFormatName(options.format)).c_str());
   for (const std::string& note : result.notes) std::printf("note: %s\n", note.c_str());
   return OkStatus();
+}
+
+FlagNames ExportFlagNames() {
+  // What the library's messages call this command's flags (flag_names.h).
+  return {{"photo_s", "--photo-time"}, {"settle_s", "--settle"}, {"transit_hold_s", "--transit-hold"}, {"gimbal pitch range", "--gimbal-range"}, {"litchi_max_waypoints", "--litchi-max-waypoints"}};
 }
 
 }  // namespace
@@ -139,7 +157,7 @@ Command RegisterExport(CLI::App& app) {
       ->capture_default_str();
   sub->add_option("--gimbal-range", args->gimbal_range,
                   "The gimbal's pitch range MIN,MAX in degrees (default -90,30)");
-  return {.name = "export", .app = sub, .run = [args] { return Run(*args); }};
+  return {.name = "export", .app = sub, .run = NamingFlags([args] { return Run(*args); }, ExportFlagNames())};
 }
 
 }  // namespace scanplan::cli

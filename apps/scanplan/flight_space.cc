@@ -78,7 +78,9 @@ StatusOr<std::unique_ptr<FlightSpace>> MakeFlightSpace(const TriangleMesh& obsta
   space->zone_options.clearance_m = clearance_m;
   space->zone_options.resolution_m = args.resolution_m;
   if (!args.free_space.empty()) {
-    ASSIGN_OR_RETURN(FreeSpace read, ReadFreeSpace(args.free_space));
+    StatusOr<FreeSpace> read_or = ReadFreeSpace(args.free_space);
+    if (!read_or.ok()) return read_or.status().WithContext("--free-space");
+    FreeSpace read = *std::move(read_or);
     space->free_space = std::move(read);
     const FreeSpace* free = &*space->free_space;
     // The column over home is known free too: the drone took off there and

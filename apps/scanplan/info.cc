@@ -22,6 +22,7 @@
 #include "scanplan/io/exif.h"
 #include "scanplan/io/image_io.h"
 #include "scanplan/io/mesh_io.h"
+#include "scanplan/io/json_fields.h"
 
 namespace scanplan::cli {
 namespace {
@@ -194,7 +195,7 @@ std::string FormatValue(const ordered_json& value) {
     }
     return text + "]";
   }
-  return value.dump();
+  return JsonText(value);
 }
 
 // Indented "key: value" lines; objects nest.
@@ -239,7 +240,7 @@ Command RegisterInfo(CLI::App& app) {
                                                   args->path, kind, args->expect));
         }
         if (args->json) {
-          std::printf("%s\n", info.dump(2).c_str());
+          std::printf("%s\n", JsonText(info, 2).c_str());
         } else {
           PrintText(info, 0);
         }

@@ -10,6 +10,7 @@
 #include <string>
 
 #include "command.h"
+#include "scanplan/util/interrupt.h"
 #include "scanplan/util/log.h"
 #include "scanplan/util/status.h"
 
@@ -17,6 +18,7 @@ namespace scanplan::cli {
 namespace {
 
 int Main(int argc, char** argv) {
+  InstallInterruptHandlers();  // Ctrl-C ends COLMAP children and removes temporaries
   CLI::App app{
       "scanplan: plan drone flights that scan a whole 3D object or scene with "
       "photogrammetry",

@@ -13,11 +13,12 @@
 
 #include "cli_parse.h"
 #include "command.h"
+#include "flag_names.h"
 #include "flight_space.h"
 #include "scanplan/analysis/planning_obstacles.h"
 #include "scanplan/geometry/raycaster.h"
 #include "scanplan/io/colmap_model.h"
-#include "scanplan/io/file_util.h"
+#include "scanplan/util/file_util.h"
 #include "scanplan/io/json_fields.h"
 #include "scanplan/io/mesh_io.h"
 #include "scanplan/io/mission.h"
@@ -211,6 +212,11 @@ Status Run(const PlanArgs& args) {
   return OkStatus();
 }
 
+FlagNames PlanFlagNames() {
+  // What the library's messages call this command's flags (flag_names.h).
+  return {{"max_flight_time_s", "--max-flight-time-s"}, {"z_min_m", "--min-height"}, {"z_max_m", "--max-height"}, {"neighbours", "--neighbours"}, {"resolution_m", "--resolution"}, {"clearance_m", "--clearance"}, {"cruise_speed_mps", "--speed"}, {"max_rounds", "--tour-rounds"}, {"time_limit_s", "--tour-time-limit-s"}, {"hover_time_s", "--hover"}, {"photo_time_s", "--photo-time"}, {"cloud_margin_m", "--cloud-margin"}, {"point_margin_m", "--point-margin"}, {"edge_extension_m", "--edge-extension"}, {"point_rise_m", "--point-rise"}};
+}
+
 }  // namespace
 
 Command RegisterPlan(CLI::App& app) {
@@ -261,7 +267,7 @@ Command RegisterPlan(CLI::App& app) {
       ->capture_default_str();
   sub->add_option("--seed", args->seed, "Seed of the tour search")->capture_default_str();
   sub->add_option("--out", args->out, "mission.json to write")->required();
-  return {.name = "plan", .app = sub, .run = [args] { return Run(*args); }};
+  return {.name = "plan", .app = sub, .run = NamingFlags([args] { return Run(*args); }, PlanFlagNames())};
 }
 
 }  // namespace scanplan::cli

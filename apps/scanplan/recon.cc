@@ -11,7 +11,9 @@
 
 #include "cli_parse.h"
 #include "command.h"
+#include "flag_names.h"
 #include "scanplan/recon/reconstruct.h"
+#include "scanplan/util/folder_lock.h"
 #include "scanplan/util/progress.h"
 
 namespace scanplan::cli {
@@ -107,10 +109,20 @@ Status Run(const ReconArgs& args) {
       .out_dir = args.out,
       .truth_model = args.truth.empty() && !args.gps_exif && args.sfm ? args.poses : args.truth,
       .truth_mesh = args.truth_mesh};
+  // One run per database, and none while an orphaned COLMAP of a killed run still writes it.
+  const std::filesystem::path database_folder =
+      args.database.empty() ? std::filesystem::path(args.out)
+                            : std::filesystem::absolute(args.database).parent_path();
+  ASSIGN_OR_RETURN(const FolderLock lock, FolderLock::Acquire(database_folder));
   ProgressBar bar;
   ASSIGN_OR_RETURN(const ReconResult result, Reconstruct(input, options, bar.AsCallback()));
   std::printf("%s\n", Summary(result.report).c_str());
   return OkStatus();
+}
+
+FlagNames ReconFlagNames() {
+  // What the library's messages call this command's flags (flag_names.h).
+  return {{"inlier_threshold_m", "--alignment-threshold"}, {"time_limit_s", "--time-limit"}};
 }
 
 }  // namespace
@@ -172,7 +184,7 @@ Command RegisterRecon(CLI::App& app) {
                 "constrain it badly)");
   sub->add_flag("--no-model-aligner", args->no_model_aligner,
                 "Skip the comparison with colmap model_aligner in SfM mode");
-  return {.name = "recon", .app = sub, .run = [args] { return Run(*args); }};
+  return {.name = "recon", .app = sub, .run = NamingFlags([args] { return Run(*args); }, ReconFlagNames())};
 }
 
 }  // namespace scanplan::cli

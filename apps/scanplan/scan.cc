@@ -12,7 +12,7 @@
 
 #include "cli_parse.h"
 #include "command.h"
-#include "scanplan/io/file_util.h"
+#include "scanplan/util/file_util.h"
 #include "scanplan/io/mesh_io.h"
 #include "scanplan/io/obj_writer.h"
 #include "scanplan/pipeline/scan_loop.h"

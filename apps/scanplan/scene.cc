@@ -9,10 +9,12 @@
 #include <filesystem>
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "command.h"
-#include "scanplan/io/file_util.h"
+#include "flag_names.h"
+#include "scanplan/util/file_util.h"
 #include "scanplan/io/obj_writer.h"
 #include "scanplan/sim/scenes.h"
 #include "scanplan/util/timer.h"
@@ -66,7 +68,12 @@ Status RunScene(const SceneArgs& args) {
   RETURN_IF_ERROR(write_options.Check());
 
   Timer timer;
-  ASSIGN_OR_RETURN(Scene scene, BuildScene(kind, options));
+  StatusOr<Scene> built = BuildScene(kind, options);
+  if (!built.ok() && args.textureless_given &&
+      built.status().message().find("textureless part") != std::string_view::npos) {
+    return built.status().WithContext("--textureless");
+  }
+  ASSIGN_OR_RETURN(Scene scene, std::move(built));
   const double build_s = timer.ElapsedSeconds();
   timer.Restart();
   RETURN_IF_ERROR(WriteObj(scene.mesh, out, write_options));
@@ -93,6 +100,11 @@ Status RunScene(const SceneArgs& args) {
                                 bytes / 1e6, build_s, write_s, out.string(), sidecar.string())
                         .c_str());
   return OkStatus();
+}
+
+FlagNames SceneFlagNames() {
+  // What the library's messages call this command's flags (flag_names.h).
+  return {{"ground_texel_size_m", "--ground-texel"}, {"texel_size_m", "--texel"}};
 }
 
 }  // namespace
@@ -124,7 +136,7 @@ Command RegisterScene(CLI::App& app) {
   sub->add_option("--jpeg-quality", args->jpeg_quality, "JPEG quality of the textures, 1-100")
       ->check(CLI::Range(1, 100));
   sub->add_flag("--png", args->png, "Write lossless PNG textures instead of JPEG");
-  return Command{.name = "scene", .app = sub, .run = [args]() { return RunScene(*args); }};
+  return Command{.name = "scene", .app = sub, .run = NamingFlags([args]() { return RunScene(*args); }, SceneFlagNames())};
 }
 
 }  // namespace scanplan::cli

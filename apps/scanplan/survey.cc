@@ -12,9 +12,19 @@
 
 #include "cli_parse.h"
 #include "command.h"
+#include "flag_names.h"
 #include "scanplan/io/mission.h"
 
 namespace scanplan::cli {
+
+namespace {
+
+FlagNames SurveyFlagNames() {
+  // What the library's messages call this command's flags (flag_names.h).
+  return {{"front_overlap", "--front-overlap"}, {"side_overlap", "--side-overlap"}, {"ground_height_m", "--ground-height"}, {"margin_footprints", "--margin"}, {"max_altitude_m", "--max-altitude"}, {"min_altitude_m", "--min-altitude"}, {"max_photos", "--max-photos"}, {"oblique_pitch_deg", "--oblique-pitch"}, {"orbit_pitch_deg", "--orbit-pitch"}, {"orbit_radius_m", "--orbit-radius"}, {"speed_mps", "--speed"}, {"sweep_heading_deg", "--sweep-heading"}, {"altitude_m", "--altitude"}, {"gsd_m_per_px", "--gsd"}, {"home", "--home"}, {"camera", "--camera"}, {"roi", "--roi"}};
+}
+
+}  // namespace
 
 Command RegisterSurvey(CLI::App& app) {
   CLI::App* sub = app.add_subcommand(
@@ -89,7 +99,7 @@ Command RegisterSurvey(CLI::App& app) {
   sub->add_option("--out", args->out, "Mission file to write")->capture_default_str();
 
   return Command{
-      .name = "survey", .app = sub, .run = [args]() -> Status {
+      .name = "survey", .app = sub, .run = NamingFlags([args]() -> Status {
         SurveyOptions options = args->options;
         if (args->altitude->count() > 0) options.altitude_m = args->altitude_m;
         if (args->gsd->count() > 0) options.gsd_m_per_px = args->gsd_m_per_px;
@@ -123,7 +133,7 @@ Command RegisterSurvey(CLI::App& app) {
                         s["gsd_m_per_px"].get<double>(), s["path_length_m"].get<double>())
                 .c_str());
         return OkStatus();
-      }};
+      }, SurveyFlagNames())};
 }
 
 }  // namespace scanplan::cli

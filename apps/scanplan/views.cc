@@ -20,10 +20,11 @@
 
 #include "cli_parse.h"
 #include "command.h"
+#include "flag_names.h"
 #include "flight_space.h"
 #include "scanplan/analysis/deficiency.h"
 #include "scanplan/io/colmap_model.h"
-#include "scanplan/io/file_util.h"
+#include "scanplan/util/file_util.h"
 #include "scanplan/io/mesh_io.h"
 #include "scanplan/util/timer.h"
 #include "scanplan/viewpoints/plan_views.h"
@@ -241,6 +242,11 @@ Status Run(const ViewsArgs& args) {
   return OkStatus();
 }
 
+FlagNames ViewsFlagNames() {
+  // What the library's messages call this command's flags (flag_names.h).
+  return {{"distance_factors", "--distance-factors"}, {"gsd_tolerance", "--gsd-tolerance"}, {"epsilon_m", "--epsilon"}, {"min_gimbal_pitch_deg", "--gimbal-range min"}, {"max_gimbal_pitch_deg", "--gimbal-range max"}, {"hypothesis_weight", "--hypotheses"}, {"image_margin", "--image-margin"}, {"max_angle_deg", "--max-angle"}, {"max_edge_length_m", "--max-edge"}, {"max_incidence_deg", "--max-incidence"}, {"max_points", "--max-points"}, {"min_points", "--min-points"}, {"max_samples_per_target", "--max-samples"}, {"min_gain_footprint_fraction", "--min-gain"}, {"practical_angle_deg", "--practical-angle"}, {"num_sphere_points", "--sphere-points"}, {"wide_angle_deg", "--wide-angle"}, {"target_gsd_m_per_px", "--gsd"}, {"clearance_m", "--clearance"}, {"resolution_m", "--resolution"}, {"z_min_m", "--min-height"}, {"z_max_m", "--max-height"}, {"min_height_m", "--min-height"}, {"max_height_m", "--max-height"}};
+}
+
 }  // namespace
 
 Command RegisterViews(CLI::App& app) {
@@ -326,7 +332,7 @@ Command RegisterViews(CLI::App& app) {
   sub->add_option("--seed", args->seed, "Seed of the thesis method's random choice")
       ->capture_default_str();
   sub->add_option("--out", args->out, "views.json to write (and views.ply beside it)")->required();
-  return {.name = "views", .app = sub, .run = [args] { return Run(*args); }};
+  return {.name = "views", .app = sub, .run = NamingFlags([args] { return Run(*args); }, ViewsFlagNames())};
 }
 
 }  // namespace scanplan::cli

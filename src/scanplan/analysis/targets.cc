@@ -59,9 +59,9 @@ StatusOr<std::vector<SurfaceTarget>> TargetsFromPointCloud(const PointCloud& clo
   }
   if (cloud.size() < static_cast<size_t>(k) + 1) {
     return InvalidArgumentError(fmt::format(
-        "TargetsFromPointCloud: the cloud has {} points, fewer than k + 1 = {}; hint: lower k or "
-        "use a denser cloud",
-        cloud.size(), k + 1));
+        "the point cloud has {} points: a surface's normals and areas are estimated from each "
+        "point's {} nearest neighbours, so it needs at least {}; use a denser cloud",
+        cloud.size(), k, k + 1));
   }
   if (!viewpoint_hint.allFinite()) {
     return InvalidArgumentError(

@@ -4,9 +4,11 @@
 
 #include <charconv>
 #include <cmath>
-#include <fstream>
+#include <sstream>
 #include <limits>
 #include <string_view>
+
+#include "scanplan/util/file_util.h"
 
 namespace scanplan {
 namespace {
@@ -30,15 +32,13 @@ bool Parse(std::string_view text, T& value) {
   return error == std::errc() && end == text.data() + text.size();
 }
 
-// Reads the file's lines; NOT_FOUND when it cannot be opened.
+// Reads the file's lines: CheckRegularFile's errors (a FIFO or a device
+// would block or never end).
 StatusOr<std::vector<std::string>> ReadLines(const std::filesystem::path& path,
                                              std::string_view what) {
-  std::ifstream in(path);
-  if (!in) {
-    return NotFoundError(
-        fmt::format("{}: cannot open the {} (no such file, or not readable)", path.string(), what));
-  }
+  ASSIGN_OR_RETURN(const std::string text, ReadTextFile(path, what));
   std::vector<std::string> lines;
+  std::istringstream in(text);
   for (std::string line; std::getline(in, line);) lines.push_back(std::move(line));
   return lines;
 }
@@ -65,11 +65,14 @@ StatusOr<VoxelGrid> ReadMovingAiMap(const std::filesystem::path& path) {
                      fmt::format("expected the header \"voxel W H D\", found \"{}\"", lines[l]));
   }
   if ((dims.array() < 1).any() ||
-      int64_t{dims.x()} * dims.y() * dims.z() > std::numeric_limits<int32_t>::max()) {
+      int64_t{dims.x()} * dims.y() * dims.z() > kMaxMovingAiCells) {
     return LineError(path, l,
                      fmt::format("map size {} x {} x {}: each must be >= 1 and the product at "
-                                 "most 2^31 - 1",
-                                 dims.x(), dims.y(), dims.z()));
+                                 "most {} cells (a search needs about 17 bytes a cell: {:.1f} GB "
+                                 "for this map)",
+                                 dims.x(), dims.y(), dims.z(), kMaxMovingAiCells,
+                                 17e-9 * std::max<double>(1.0, double(dims.x()) * dims.y() *
+                                                                   dims.z())));
   }
   ASSIGN_OR_RETURN(VoxelGrid grid,
                    VoxelGrid::Create(dims, Eigen::Vector3d::Constant(-0.5), 1.0, VoxelGrid::kFree));

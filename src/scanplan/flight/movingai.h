@@ -10,12 +10,14 @@
 // sqrt3, no corner cutting) and have 8 decimals: compare with a relative
 // tolerance of about 1e-6.
 //
-// Errors: NOT_FOUND for a file that cannot be opened; DATA_LOSS for a
+// Errors: NOT_FOUND for a missing file, INVALID_ARGUMENT for a folder, a FIFO
+// or a device (CheckRegularFile); DATA_LOSS for a
 // malformed file, its message "<path>:<line>: <what is wrong>". Blank lines
 // are skipped; anything else that is not the expected numbers is an error.
 // Thread-safe (no shared state).
 
 #include <Eigen/Core>
+#include <cstdint>
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -28,10 +30,14 @@ namespace scanplan {
 // The grid of a .3dmap: dims W x H x D, resolution 1, origin (-0.5, -0.5,
 // -0.5) so that cell (x, y, z)'s centre is the world point (x, y, z); the
 // listed voxels VoxelGrid::kBlocked, the rest kFree. A voxel listed twice is
-// accepted. Errors as in the file comment, and DATA_LOSS for a voxel
-// outside W x H x D or a header with a dimension < 1 or more than 2^31 - 1
-// cells.
+// accepted. Errors as in the file comment, CheckRegularFile's, and
+// DATA_LOSS for a voxel outside W x H x D or a header with a dimension < 1 or
+// more than kMaxMovingAiCells cells.
 StatusOr<VoxelGrid> ReadMovingAiMap(const std::filesystem::path& path);
+// The largest map read: 2^27 cells (the maps of ../shared/data have under
+// 8 million), so a 70-byte header cannot ask for tens of GB: a PathSearcher
+// on a map this size holds about 2.3 GB.
+inline constexpr int64_t kMaxMovingAiCells = int64_t{1} << 27;
 
 struct MovingAiQuery {
   Eigen::Vector3i start = Eigen::Vector3i::Zero();

@@ -9,6 +9,8 @@
 #include <fstream>
 #include <string>
 
+#include <sys/stat.h>
+
 #include "scanplan/flight/path_search.h"
 
 namespace scanplan {
@@ -49,7 +51,7 @@ TEST_F(MovingAiTest, ReadsASmallMap) {
 TEST_F(MovingAiTest, MapErrorsNameFileAndLine) {
   const Status missing = ReadMovingAiMap(dir_ / "none.3dmap").status();
   EXPECT_EQ(missing.code(), StatusCode::kNotFound);
-  EXPECT_THAT(missing.message(), HasSubstr("none.3dmap: cannot open"));
+  EXPECT_THAT(missing.message(), HasSubstr("none.3dmap: no such file"));
   const Status empty = ReadMovingAiMap(Write("e.3dmap", "")).status();
   EXPECT_EQ(empty.code(), StatusCode::kDataLoss);
   EXPECT_THAT(empty.message(), HasSubstr("empty file"));
@@ -65,6 +67,26 @@ TEST_F(MovingAiTest, MapErrorsNameFileAndLine) {
   const Status outside = ReadMovingAiMap(Write("o.3dmap", "voxel 3 2 2\n0 2 0\n")).status();
   EXPECT_EQ(outside.code(), StatusCode::kDataLoss);
   EXPECT_THAT(outside.message(), HasSubstr("o.3dmap:2: voxel (0, 2, 0) is outside"));
+}
+
+// A 70-byte header asked for 1290^3 cells (36 GB in the bench's search) and a
+// FIFO blocked the reader forever: both refused, naming the file.
+TEST_F(MovingAiTest, HugeHeadersFifosAndDevicesAreRefused) {
+  const Status huge = ReadMovingAiMap(Write("big.3dmap", "voxel 1290 1290 1290\n1 1 1\n")).status();
+  EXPECT_EQ(huge.code(), StatusCode::kDataLoss);
+  EXPECT_THAT(huge.message(), HasSubstr("big.3dmap:1: map size 1290 x 1290 x 1290"));
+  EXPECT_THAT(huge.message(), HasSubstr("at most 134217728 cells"));
+  EXPECT_THAT(huge.message(), HasSubstr("36.5 GB for this map"));
+  // 2^27 cells exactly is read (512 x 512 x 512).
+  EXPECT_TRUE(ReadMovingAiMap(Write("limit.3dmap", "voxel 512 512 512\n")).ok());
+  ASSERT_EQ(::mkfifo((dir_ / "pipe.3dmap").c_str(), 0600), 0);
+  ASSERT_EQ(::mkfifo((dir_ / "pipe.3dscen").c_str(), 0600), 0);
+  for (const Status& status : {ReadMovingAiMap(dir_ / "pipe.3dmap").status(),
+                               ReadMovingAiScenario(dir_ / "pipe.3dscen").status(),
+                               ReadMovingAiMap("/dev/zero").status()}) {
+    EXPECT_EQ(status.code(), StatusCode::kInvalidArgument) << status.ToString();
+    EXPECT_THAT(status.message(), HasSubstr("is not a regular file"));
+  }
 }
 
 TEST_F(MovingAiTest, ReadsAScenario) {

@@ -4,6 +4,7 @@
 
 #include <Eigen/Geometry>
 #include <Eigen/LU>
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <numbers>
@@ -179,6 +180,12 @@ Camera Camera::FromHorizontalFov(int width, int height, double horizontal_fov_ra
                 .params = {focal_px, focal_px, 0.5 * width, 0.5 * height}};
 }
 
+namespace {
+double FocalForFov(int side_px, double fov_deg) {
+  return 0.5 * side_px / std::tan(0.5 * fov_deg * std::numbers::pi / 180.0);
+}
+}  // namespace
+
 Status Camera::Validate() const {
   const ModelInfo* info = FindModel(model);
   if (info == nullptr) {
@@ -187,9 +194,9 @@ Status Camera::Validate() const {
         "SIMPLE_RADIAL (2), RADIAL (3) and OPENCV (4)",
         static_cast<int>(model)));
   }
-  if (width <= 0 || height <= 0) {
-    return InvalidArgumentError(
-        fmt::format("camera {}: image size {}x{} must be positive", info->name, width, height));
+  if (width <= 0 || height <= 0 || width > kMaxImageSidePx || height > kMaxImageSidePx) {
+    return InvalidArgumentError(fmt::format("camera {}: image size {}x{} must be in 1..{} pixels a side",
+                                            info->name, width, height, kMaxImageSidePx));
   }
   if (static_cast<int>(params.size()) != info->num_params) {
     return InvalidArgumentError(fmt::format("camera model {} takes {} parameters ({}), got {}",
@@ -204,9 +211,21 @@ Status Camera::Validate() const {
     }
   }
   for (const int i : {0, FocalYIndex(model)}) {
+    // The field of view across the image's wider side, from kMinFovDeg to
+    // kMaxFovDeg: outside it no perspective drone camera exists, and a
+    // denormal focal length turns every projection into inf.
     if (params[i] <= 0.0) {
       return InvalidArgumentError(fmt::format(
           "camera {}: focal length {} = {} must be > 0 (pixels)", info->name, names[i], params[i]));
+    }
+    const int side = std::max(width, height);
+    const double fov_deg = 2.0 * std::atan(0.5 * side / params[i]) * 180.0 / std::numbers::pi;
+    if (!(fov_deg >= kMinFovDeg && fov_deg <= kMaxFovDeg)) {
+      return InvalidArgumentError(fmt::format(
+          "camera {}: focal length {} = {:g} pixels gives a {:.4g} degree field of view across "
+          "{} pixels; it must be {} to {} degrees (focal length {:.4g} to {:.4g} pixels)",
+          info->name, names[i], params[i], fov_deg, side, kMinFovDeg, kMaxFovDeg,
+          FocalForFov(side, kMaxFovDeg), FocalForFov(side, kMinFovDeg)));
     }
   }
   return OkStatus();

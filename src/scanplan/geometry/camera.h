@@ -61,7 +61,16 @@ struct Camera {
   // (CHECK-fails), so validate user input first.
   static Camera FromHorizontalFov(int width, int height, double horizontal_fov_rad);
 
+  // OK, or INVALID_ARGUMENT naming the model and parameter: an unknown
+  // model, a side outside 1..kMaxImageSidePx, a wrong parameter count, a
+  // non-finite parameter, or a focal length whose field of view across the
+  // wider side is outside [kMinFovDeg, kMaxFovDeg] (a fisheye or a
+  // telescope is not a drone's mapping camera; a denormal focal length made
+  // every projection inf).
   Status Validate() const;
+  static constexpr int kMaxImageSidePx = 50000;  // a 150 MP sensor is 14204 px wide
+  static constexpr double kMinFovDeg = 0.5;      // 600 mm lens on full frame: 3.4 degrees
+  static constexpr double kMaxFovDeg = 170.0;
 
   double FocalLengthX() const;  // pixels
   double FocalLengthY() const;  // pixels

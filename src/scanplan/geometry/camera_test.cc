@@ -198,6 +198,28 @@ TEST(CameraTest, CreateRejectsNonPositiveFocalLength) {
   EXPECT_THAT(camera.status().message(), HasSubstr("fy = -2 must be > 0"));
 }
 
+// A denormal focal length passed Validate and made survey's waypoints inf
+// ("a bug"): a field of view outside 0.5-170 degrees is refused, and so is an
+// image side beyond 50,000 pixels.
+TEST(CameraTest, CreateRejectsAFieldOfViewNoDroneCameraHas) {
+  StatusOr<Camera> camera =
+      Camera::Create(CameraModelId::kPinhole, 640, 480, {1e-320, 1e-320, 320, 240});
+  ASSERT_FALSE(camera.ok());
+  EXPECT_THAT(camera.status().message(), HasSubstr("pixels gives a 180 degree field of view across 640 pixels"));
+  EXPECT_THAT(camera.status().message(), HasSubstr("must be 0.5 to 170 degrees"));
+  // 640 / 2 / tan(85 deg) = 28.0 px and 640 / 2 / tan(0.25 deg) = 73,339 px are the limits.
+  EXPECT_THAT(camera.status().message(), HasSubstr("(focal length 28 to 7.334e+04 pixels)"));
+  EXPECT_TRUE(Camera::Create(CameraModelId::kPinhole, 640, 480, {28.1, 28.1, 320, 240}).ok());
+  EXPECT_FALSE(Camera::Create(CameraModelId::kPinhole, 640, 480, {27.9, 27.9, 320, 240}).ok());
+  EXPECT_TRUE(Camera::Create(CameraModelId::kPinhole, 640, 480, {73000, 73000, 320, 240}).ok());
+  camera = Camera::Create(CameraModelId::kPinhole, 640, 480, {500, 1e6, 320, 240});
+  ASSERT_FALSE(camera.ok());
+  EXPECT_THAT(camera.status().message(), HasSubstr("fy = 1e+06 pixels"));
+  camera = Camera::Create(CameraModelId::kPinhole, 50001, 480, {5e4, 5e4, 320, 240});
+  ASSERT_FALSE(camera.ok());
+  EXPECT_THAT(camera.status().message(), HasSubstr("50001x480 must be in 1..50000 pixels a side"));
+}
+
 TEST(CameraTest, CreateRejectsNonFiniteValues) {
   const double nan = std::numeric_limits<double>::quiet_NaN();
   const double inf = std::numeric_limits<double>::infinity();
@@ -217,7 +239,7 @@ TEST(CameraTest, CreateRejectsZeroSize) {
   StatusOr<Camera> camera = Camera::Create(CameraModelId::kPinhole, 0, 480, {500, 500, 320, 240});
   ASSERT_FALSE(camera.ok());
   EXPECT_EQ(camera.status().code(), StatusCode::kInvalidArgument);
-  EXPECT_THAT(camera.status().message(), HasSubstr("image size 0x480 must be positive"));
+  EXPECT_THAT(camera.status().message(), HasSubstr("image size 0x480 must be in 1..50000 pixels a side"));
 
   camera = Camera::Create(CameraModelId::kPinhole, 640, -1, {500, 500, 320, 240});
   ASSERT_FALSE(camera.ok());

@@ -124,7 +124,7 @@ StatusOr<std::pair<int, int>> ReadImageSize(const fs::path& path) {
   const std::string stb_reason = stbi_failure_reason();
   // stb cannot parse TIFF (and a few others): Exiv2 knows their sizes.
   try {
-    Exiv2::Image::AutoPtr image = Exiv2::ImageFactory::open(name);
+    const auto image = Exiv2::ImageFactory::open(name);
     image->readMetadata();
     if (image->pixelWidth() > 0 && image->pixelHeight() > 0) {
       return std::make_pair(image->pixelWidth(), image->pixelHeight());

@@ -22,7 +22,7 @@
 #include <vector>
 
 #include "scanplan/geometry/image.h"
-#include "scanplan/io/file_util.h"
+#include "scanplan/util/file_util.h"
 #include "scanplan/util/status.h"
 
 namespace scanplan {

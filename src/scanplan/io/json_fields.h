@@ -22,6 +22,15 @@
 
 namespace scanplan {
 
+// The JSON text of `json` (`indent` as nlohmann's dump: -1 = one line). Bytes
+// that are not UTF-8 (a file name from a Latin-1 file system, a TSPLIB NAME)
+// become U+FFFD instead of throwing: JSON holds UTF-8 only, and a name is no
+// reason to lose a mission or a report.
+template <typename Json>
+std::string JsonText(const Json& json, int indent = -1) {
+  return json.dump(indent, ' ', false, Json::error_handler_t::replace);
+}
+
 // Reads fields of one JSON object, remembering the first error with the JSON
 // path of the field, so a parser reads straight through and reports once:
 // status() is "<source>: <path> <what is wrong>" (INVALID_ARGUMENT).

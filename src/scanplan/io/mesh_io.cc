@@ -13,6 +13,7 @@
 #include <assimp/Importer.hpp>
 #include <assimp/LogStream.hpp>
 #include <bit>
+#include <cctype>
 #include <charconv>
 #include <cmath>
 #include <cstring>
@@ -904,6 +905,69 @@ void DropUnusedMaterials(TriangleMesh& mesh) {
 }
 
 // ---------------------------------------------------------------------------
+// OBJ material libraries, checked before Assimp reads them: Assimp 5.2's MTL
+// parser dereferences its current material, which is null until the first
+// `newmtl`, so any statement before it (a `map_Kd`, a `Kd`) crashes the
+// process. Our check is the one grammar rule that crash needs; the rest of the
+// MTL stays Assimp's.
+
+// The words after `mtllib` (Assimp takes the rest of the line as one name).
+std::vector<std::string> ObjMaterialLibraries(std::string_view obj_text) {
+  std::vector<std::string> names;
+  size_t start = 0;
+  while (start < obj_text.size()) {
+    size_t end = obj_text.find('\n', start);
+    if (end == std::string_view::npos) end = obj_text.size();
+    std::string_view line = obj_text.substr(start, end - start);
+    start = end + 1;
+    while (!line.empty() && (line.front() == ' ' || line.front() == '\t')) line.remove_prefix(1);
+    if (!line.starts_with("mtllib")) continue;
+    line.remove_prefix(6);
+    if (!line.empty() && line.front() != ' ' && line.front() != '\t') continue;
+    while (!line.empty() && std::isspace(static_cast<unsigned char>(line.front()))) line.remove_prefix(1);
+    while (!line.empty() && std::isspace(static_cast<unsigned char>(line.back()))) line.remove_suffix(1);
+    if (!line.empty()) names.emplace_back(line);
+  }
+  return names;
+}
+
+// DATA_LOSS naming the MTL and its line when a statement comes before the
+// first `newmtl`.
+Status CheckMtlFile(const fs::path& mtl) {
+  std::error_code error;
+  if (!fs::is_regular_file(mtl, error)) return OkStatus();  // Assimp warns and goes on
+  ASSIGN_OR_RETURN(const std::string text, ReadTextFile(mtl, "material library"));
+  size_t start = 0;
+  int line_number = 0;
+  while (start < text.size()) {
+    size_t end = text.find('\n', start);
+    if (end == std::string::npos) end = text.size();
+    std::string_view line = std::string_view(text).substr(start, end - start);
+    start = end + 1;
+    ++line_number;
+    if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
+    const std::vector<std::string_view> words = SplitWords(line);
+    if (words.empty() || words[0].front() == '#') continue;
+    if (words[0] == "newmtl") return OkStatus();
+    return DataLossError(fmt::format("{}:{}: '{}' comes before the first 'newmtl' (no material to apply it to)",
+                                     mtl.string(), line_number, words[0]));
+  }
+  return OkStatus();
+}
+
+Status CheckObjMaterials(const fs::path& obj) {
+  ASSIGN_OR_RETURN(const std::string text, ReadTextFile(obj, "mesh"));
+  std::vector<fs::path> libraries;
+  for (const std::string& name : ObjMaterialLibraries(text)) {
+    libraries.push_back(obj.parent_path() / name);
+  }
+  // Assimp falls back to <obj stem>.mtl when a named library is missing.
+  libraries.push_back(fs::path(obj).replace_extension(".mtl"));
+  for (const fs::path& mtl : libraries) RETURN_IF_ERROR(CheckMtlFile(mtl));
+  return OkStatus();
+}
+
+// ---------------------------------------------------------------------------
 // Dispatch and the checks shared by the entry points.
 
 StatusOr<LoadedGeometry> Load(const fs::path& path, const TextureLoading& loading) {
@@ -917,6 +981,7 @@ StatusOr<LoadedGeometry> Load(const fs::path& path, const TextureLoading& loadin
         "another format Assimp reads",
         path.string(), ext));
   }
+  if (ext == ".obj") RETURN_IF_ERROR(CheckObjMaterials(path));
   return ReadWithAssimp(path, loading);
 }
 

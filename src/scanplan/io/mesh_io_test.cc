@@ -602,6 +602,32 @@ TEST_F(MeshIoTest, MalformedObjIsDataLoss) {
   EXPECT_THAT(mesh.status().message(), HasSubstr("out of range"));  // Assimp's own words
 }
 
+// Assimp 5.2 crashed (SIGSEGV) on an MTL statement before the first newmtl:
+// refused before Assimp reads it, naming the MTL's line, also when the MTL is
+// only found as <obj stem>.mtl and when its lines end in CRLF.
+TEST_F(MeshIoTest, MtlStatementBeforeNewmtlIsDataLossNotACrash) {
+  const std::string obj = "v 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl a\nf 1 2 3\n";
+  Write("named.obj", "mtllib lib one.mtl\n" + obj);
+  Write("lib one.mtl", "# comment\r\n\r\nmap_Kd tex.png\r\nnewmtl a\r\n");
+  StatusOr<TriangleMesh> named = ReadMesh(dir_ / "named.obj");
+  EXPECT_EQ(named.status().code(), StatusCode::kDataLoss);
+  EXPECT_THAT(named.status().message(),
+              HasSubstr("lib one.mtl:3: 'map_Kd' comes before the first 'newmtl'"));
+  EXPECT_EQ(ReadPointCloud(dir_ / "named.obj").status().code(), StatusCode::kDataLoss);
+
+  Write("stem.obj", "mtllib missing.mtl\n" + obj);
+  Write("stem.mtl", "Kd 1 0 0\nnewmtl a\n");
+  EXPECT_THAT(ReadMesh(dir_ / "stem.obj").status().message(),
+              HasSubstr("stem.mtl:1: 'Kd' comes before the first 'newmtl'"));
+
+  // The same statements after newmtl are a valid material.
+  Write("good.obj", "mtllib good.mtl\n" + obj);
+  Write("good.mtl", "# ok\nnewmtl a\nKd 1 0 0\n");
+  StatusOr<TriangleMesh> good = ReadMesh(dir_ / "good.obj");
+  ASSERT_TRUE(good.ok()) << good.status().ToString();
+  EXPECT_EQ(good->triangles.size(), 1u);
+}
+
 TEST_F(MeshIoTest, MalformedGltfIsDataLoss) {
   for (const char* name : {"broken.gltf", "broken.glb"}) {
     const fs::path path = Write(name, R"({"asset": {"version": "2.0"}, "meshes": [ {)");

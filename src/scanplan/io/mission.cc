@@ -6,7 +6,7 @@
 #include <fstream>
 
 #include "scanplan/geometry/drone_pose.h"
-#include "scanplan/io/file_util.h"
+#include "scanplan/util/file_util.h"
 #include "scanplan/io/json_fields.h"
 
 namespace scanplan {
@@ -232,7 +232,7 @@ StatusOr<Mission> ReadMission(const std::filesystem::path& path) {
 
 Status WriteMission(const Mission& mission, const std::filesystem::path& path) {
   RETURN_IF_ERROR(mission.Validate().WithContext(path.string()));
-  return WriteFileAtomically(path, MissionToJson(mission).dump(2) + "\n");
+  return WriteFileAtomically(path, JsonText(MissionToJson(mission), 2) + "\n");
 }
 
 }  // namespace scanplan

@@ -6,7 +6,7 @@
 #include <filesystem>
 #include <fstream>
 
-#include "scanplan/io/file_util.h"
+#include "scanplan/util/file_util.h"
 
 namespace scanplan {
 namespace {

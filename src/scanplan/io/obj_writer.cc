@@ -8,7 +8,7 @@
 #include <iterator>
 #include <vector>
 
-#include "scanplan/io/file_util.h"
+#include "scanplan/util/file_util.h"
 #include "scanplan/io/image_io.h"
 
 namespace scanplan {

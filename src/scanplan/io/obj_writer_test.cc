@@ -11,7 +11,7 @@
 #include <map>
 #include <sstream>
 
-#include "scanplan/io/file_util.h"
+#include "scanplan/util/file_util.h"
 #include "scanplan/io/mesh_io.h"
 
 namespace scanplan {

@@ -10,7 +10,7 @@
 #include <filesystem>
 #include <set>
 
-#include "scanplan/io/file_util.h"
+#include "scanplan/util/file_util.h"
 
 namespace scanplan {
 namespace {

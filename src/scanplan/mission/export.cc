@@ -9,6 +9,7 @@
 
 #include "scanplan/geometry/geodesy.h"
 #include "scanplan/mission/export_geo.h"
+#include "scanplan/io/json_fields.h"
 
 namespace scanplan {
 
@@ -126,6 +127,26 @@ Status ExportOptions::Check() const {
   return OkStatus();
 }
 
+bool IsExportFileName(std::string_view name, std::string_view stem, ExportFormat format) {
+  // Mirrors FlightFileName and the Litchi part names below.
+  const std::string_view extension = ExportExtension(format);
+  if (!name.starts_with(stem) || !name.ends_with(extension) ||
+      name.size() < stem.size() + extension.size()) {
+    return false;
+  }
+  std::string_view rest = name.substr(stem.size(), name.size() - stem.size() - extension.size());
+  // "-NN" (a flight, at least two digits), then for Litchi "-partP"; each optional.
+  const auto take_number = [&rest](std::string_view prefix, size_t min_digits) {
+    if (!rest.starts_with(prefix)) return;
+    size_t end = prefix.size();
+    while (end < rest.size() && rest[end] >= '0' && rest[end] <= '9') ++end;
+    if (end - prefix.size() >= min_digits) rest.remove_prefix(end);
+  };
+  take_number("-", 2);
+  if (format == ExportFormat::kLitchi) take_number("-part", 1);
+  return rest.empty();
+}
+
 namespace export_internal {
 
 std::string Deg9(double degrees) { return Trim(fmt::format("{:.9f}", RoundTo(degrees, 1e9))); }
@@ -149,7 +170,7 @@ std::string FlightFileName(std::string_view stem, size_t flight, size_t num_flig
 }
 
 std::string ProvenanceComment(const nlohmann::ordered_json& provenance) {
-  std::string text = provenance.dump();
+  std::string text = JsonText(provenance);
   // "--" may not appear inside an XML comment; JSON text only has it inside
   // strings ("--format"), where "-\u002d" means the same.
   for (size_t at = text.find("--"); at != std::string::npos; at = text.find("--", at)) {

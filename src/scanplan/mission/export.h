@@ -114,6 +114,12 @@ struct ExportResult {
   std::vector<std::string> notes;
 };
 
+// Whether `name` is a file ExportMission names for `stem` in `format`, for
+// any number of flights and parts: "<stem><ext>", "<stem>-NN<ext>" (two
+// digits or more), "<stem>[-NN]-partP<ext>" (Litchi). What an export over an earlier one
+// removes when the new set lacks it.
+bool IsExportFileName(std::string_view name, std::string_view stem, ExportFormat format);
+
 // The files of `mission` in `options.format`, named after `stem`: one file
 // "<stem><ext>" when the format holds the whole mission (or it has one
 // flight), else "<stem>-01<ext>", "<stem>-02<ext>", ... per flight; Litchi

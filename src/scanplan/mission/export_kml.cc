@@ -17,6 +17,7 @@
 #include <nlohmann/json.hpp>
 
 #include "scanplan/mission/export_geo.h"
+#include "scanplan/io/json_fields.h"
 
 namespace scanplan::export_internal {
 namespace {
@@ -64,7 +65,7 @@ StatusOr<ExportResult> ExportKml(const GeoMission& geo, std::string_view stem,
   kml += fmt::format(
       "  <description>{} flight(s), {} photo(s). Heights are AMSL (EGM96). Made by: "
       "{}</description>\n",
-      geo.flights.size(), geo.mission->NumCaptures(), XmlEscape(options.provenance.dump()));
+      geo.flights.size(), geo.mission->NumCaptures(), XmlEscape(JsonText(options.provenance)));
   for (size_t f = 0; f < geo.flights.size(); ++f) {
     kml += fmt::format(
         "  <Style id=\"flight{}\"><LineStyle><color>{}</color><width>3</width></LineStyle></"
@@ -187,7 +188,7 @@ StatusOr<ExportResult> ExportGeoJson(const GeoMission& geo, std::string_view ste
   json["scanplan"] = options.provenance;  // a foreign member (RFC 7946 6.1)
   json["features"] = std::move(features);
   ExportResult result;
-  result.files.push_back({.name = fmt::format("{}.geojson", stem), .bytes = json.dump(1) + "\n"});
+  result.files.push_back({.name = fmt::format("{}.geojson", stem), .bytes = JsonText(json, 1) + "\n"});
   return result;
 }
 

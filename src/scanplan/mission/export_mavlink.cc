@@ -37,6 +37,7 @@
 #include <nlohmann/json.hpp>
 
 #include "scanplan/mission/export_geo.h"
+#include "scanplan/io/json_fields.h"
 
 namespace scanplan::export_internal {
 namespace {
@@ -225,7 +226,7 @@ std::string PlanFile(const GeoMission& geo, size_t f, const ExportOptions& optio
       {"items", std::move(items)}};
   plan["geoFence"] = GeoFence(geo, flight);
   plan["rallyPoints"] = ordered_json{{"version", 2}, {"points", ordered_json::array()}};
-  return plan.dump(2) + "\n";
+  return JsonText(plan, 2) + "\n";
 }
 
 std::string WplNumber(double value) {

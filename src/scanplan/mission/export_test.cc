@@ -16,7 +16,7 @@
 #include <vector>
 
 #include "scanplan/geometry/geodesy.h"
-#include "scanplan/io/file_util.h"
+#include "scanplan/util/file_util.h"
 #include "scanplan/io/zip_archive.h"
 
 namespace scanplan {

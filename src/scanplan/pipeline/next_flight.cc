@@ -13,7 +13,8 @@
 #include "scanplan/flight/flight_zone.h"
 #include "scanplan/geometry/raycaster.h"
 #include "scanplan/geometry/transform.h"
-#include "scanplan/io/file_util.h"
+#include "scanplan/util/folder_lock.h"
+#include "scanplan/util/file_util.h"
 #include "scanplan/io/image_io.h"
 #include "scanplan/io/mesh_io.h"
 #include "scanplan/io/mission.h"
@@ -23,6 +24,7 @@
 #include "scanplan/util/timer.h"
 #include "scanplan/viewpoints/plan_views.h"
 #include "scanplan/viewpoints/view_plan.h"
+#include "scanplan/io/json_fields.h"
 
 namespace scanplan {
 namespace {
@@ -134,6 +136,7 @@ StatusOr<NextFlightResult> PlanNextFlight(const NextFlightOptions& o,
   if (error) {
     return InternalError(fmt::format("{}: cannot create: {}", o.out_dir.string(), error.message()));
   }
+  ASSIGN_OR_RETURN(const FolderLock lock, FolderLock::Acquire(o.out_dir));  // as RunScan
   ASSIGN_OR_RETURN(const ReconResult model,
                    Reconstruct(ReconInput{.images_dir = o.photos_dir,
                                           .database = o.out_dir / "database.db",
@@ -334,7 +337,7 @@ StatusOr<NextFlightResult> PlanNextFlight(const NextFlightOptions& o,
         {"disconnected", planned.disconnected.size()}}},
       {"exported", exported},
       {"seconds", steps}};
-  RETURN_IF_ERROR(WriteFileAtomically(o.out_dir / "next.json", json.dump(2) + "\n"));
+  RETURN_IF_ERROR(WriteFileAtomically(o.out_dir / "next.json", JsonText(json, 2) + "\n"));
   std::string md = fmt::format(
       "# Next flight\n\n"
       "From {} photos ({} registered, {} new; georeferenced on their GPS to {} m).\n\n"

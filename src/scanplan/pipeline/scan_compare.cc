@@ -15,7 +15,7 @@
 #include "scanplan/flight/flight_zone.h"
 #include "scanplan/geometry/polygon.h"
 #include "scanplan/geometry/raycaster.h"
-#include "scanplan/io/file_util.h"
+#include "scanplan/util/file_util.h"
 #include "scanplan/io/json_fields.h"
 #include "scanplan/io/mesh_io.h"
 #include "scanplan/io/mission.h"
@@ -89,7 +89,7 @@ Status BaselineQgcSweep(ScanSteps& steps, const fs::path& dir, const ColmapModel
                           "the QGroundControl-like capture planned for 1-4 times the rings' "
                           "photos, coverage of its planned poses (not flown, not reconstructed)"},
                          {"points", points}};
-    RETURN_IF_ERROR(WriteFileAtomically(path, json.dump(2) + "\n"));
+    RETURN_IF_ERROR(WriteFileAtomically(path, JsonText(json, 2) + "\n"));
   }
   ASSIGN_OR_RETURN(const ordered_json json, ReadStepJson(path, "baseline sweep"));
   if (!json.is_object() || !json.contains("points") || !json.at("points").is_array()) {
@@ -330,7 +330,7 @@ Status BaselinePro(ScanSteps& steps) {
         {"loop_time_s", loop_time_s},
         {"loop_covered_of_coverable", loop.covered_of_coverable},
         {"points", points}};
-    RETURN_IF_ERROR(WriteFileAtomically(path, json.dump(2) + "\n"));
+    RETURN_IF_ERROR(WriteFileAtomically(path, JsonText(json, 2) + "\n"));
   }
   ASSIGN_OR_RETURN(const ordered_json json, ReadStepJson(path, "strong baseline sweep"));
   if (!json.is_object() || !json.contains("points") || !json.at("points").is_array()) {

@@ -10,11 +10,13 @@
 
 #include "scanplan/geometry/polygon.h"
 #include "scanplan/geometry/raycaster.h"
-#include "scanplan/io/file_util.h"
+#include "scanplan/util/folder_lock.h"
+#include "scanplan/util/file_util.h"
 #include "scanplan/io/mesh_io.h"
 #include "scanplan/pipeline/scan_compare.h"
 #include "scanplan/pipeline/scan_report.h"
 #include "scanplan/sim/renderer.h"
+#include "scanplan/io/json_fields.h"
 
 namespace scanplan {
 namespace {
@@ -111,11 +113,11 @@ Status PrepareScanFolder(const ScanOptions& options, const fs::path& work) {
   }
   // Written again on resume: what may change (max_iterations, ...) is as
   // this run has it.
-  return WriteFileAtomically(path, ScanOptionsToJson(options).dump(2) + "\n");
+  return WriteFileAtomically(path, JsonText(ScanOptionsToJson(options), 2) + "\n");
 }
 
 Status WriteScanResult(const ScanResult& result, const fs::path& work) {
-  return WriteFileAtomically(work / "report.json", ResultJson(result).dump(2) + "\n");
+  return WriteFileAtomically(work / "report.json", JsonText(ResultJson(result), 2) + "\n");
 }
 
 Status RunScanLoop(ScanSteps& steps) {
@@ -171,6 +173,9 @@ Status RunScanLoop(ScanSteps& steps) {
 
 StatusOr<ScanResult> RunScan(const ScanOptions& options, const fs::path& work) {
   RETURN_IF_ERROR(options.Check());
+  // One run per folder, and none while an orphaned COLMAP of a killed run
+  // still writes its database.
+  ASSIGN_OR_RETURN(const FolderLock lock, FolderLock::Acquire(work));
   ASSIGN_OR_RETURN(TriangleMesh scene_mesh, ReadMesh(options.scene));
   ASSIGN_OR_RETURN(const std::unique_ptr<Renderer> renderer,
                    Renderer::Create(std::move(scene_mesh), RenderOptions{}));

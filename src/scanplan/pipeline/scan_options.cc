@@ -8,7 +8,7 @@
 #include <system_error>
 #include <utility>
 
-#include "scanplan/io/file_util.h"
+#include "scanplan/util/file_util.h"
 #include "scanplan/io/json_fields.h"
 
 namespace scanplan {
@@ -400,8 +400,8 @@ Status CheckResumable(const ScanOptions& started, const ScanOptions& now, const 
       return FailedPreconditionError(fmt::format(
           "{}: this work folder was started with {} = {}, not {}; refusing to mix two scans "
           "(use another --out, or the same options)",
-          path.string(), key, theirs.contains(key) ? theirs.at(key).dump() : "nothing",
-          value.dump()));
+          path.string(), key, theirs.contains(key) ? JsonText(theirs.at(key)) : "nothing",
+          JsonText(value)));
     }
   }
   return OkStatus();

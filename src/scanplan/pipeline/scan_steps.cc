@@ -18,7 +18,7 @@
 #include "scanplan/flight/flight_time.h"
 #include "scanplan/geometry/drone_pose.h"
 #include "scanplan/geometry/polygon.h"
-#include "scanplan/io/file_util.h"
+#include "scanplan/util/file_util.h"
 #include "scanplan/io/json_fields.h"
 #include "scanplan/io/mesh_io.h"
 #include "scanplan/mission/mission_time.h"
@@ -235,7 +235,7 @@ Status ScanSteps::Step(int it, const char* name, bool resumed) {
                   : 0.0;
   } else {
     step_times_[key] = seconds;
-    RETURN_IF_ERROR(WriteFileAtomically(path, step_times_.dump(2) + "\n"));
+    RETURN_IF_ERROR(WriteFileAtomically(path, JsonText(step_times_, 2) + "\n"));
   }
   result_.times.push_back({.iteration = it, .step = name, .seconds = seconds, .resumed = resumed});
   if (!resumed && options_.after_step) RETURN_IF_ERROR(options_.after_step(it, name));
@@ -430,7 +430,7 @@ Status ScanSteps::Evaluate(int it, const fs::path& dir, const ColmapModel& poses
     json["views"] = views.size();
     json["materials"] =
         MaterialCoverageJson(CoverageByMaterial(coverage, coverage_.truth_in_roi()));
-    RETURN_IF_ERROR(WriteFileAtomically(path, json.dump(2) + "\n"));
+    RETURN_IF_ERROR(WriteFileAtomically(path, JsonText(json, 2) + "\n"));
   }
   return Step(it, "eval", done);
 }
@@ -583,7 +583,7 @@ StatusOr<ScanIteration> ScanSteps::Report(int it, const fs::path& dir, const Col
       {"coverage", coverage},
       {"model", model_json},
   };
-  RETURN_IF_ERROR(WriteFileAtomically(path, json.dump(2) + "\n"));
+  RETURN_IF_ERROR(WriteFileAtomically(path, JsonText(json, 2) + "\n"));
   return ParseIteration(json, path);
 }
 

@@ -19,7 +19,7 @@
 #include "scanplan/geometry/polygon.h"
 #include "scanplan/geometry/raycaster.h"
 #include "scanplan/io/colmap_model.h"
-#include "scanplan/io/file_util.h"
+#include "scanplan/util/file_util.h"
 #include "scanplan/io/image_io.h"
 #include "scanplan/io/json_fields.h"
 #include "scanplan/io/mesh_io.h"
@@ -488,7 +488,7 @@ StatusOr<ScanViewSummary> WriteScanView(const fs::path& work_dir, const fs::path
   data["meshes"] = std::move(meshes);
   data["iterations"] = std::move(iteration_list);
   summary.meshes = static_cast<int>(data["meshes"].size());
-  const std::string js = "window.SCANPLAN_VIEW = " + data.dump() + ";\n";
+  const std::string js = "window.SCANPLAN_VIEW = " + JsonText(data) + ";\n";
   summary.data_bytes = js.size();
   RETURN_IF_ERROR(WriteFileAtomically(out_dir / "data.js", js));
   return summary;

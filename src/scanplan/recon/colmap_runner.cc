@@ -14,6 +14,7 @@
 #include <fstream>
 #include <thread>
 
+#include "scanplan/util/interrupt.h"
 #include "scanplan/util/log.h"
 #include "scanplan/util/timer.h"
 
@@ -159,6 +160,8 @@ StatusOr<ColmapRun> ColmapRunner::Run(const std::string& command, const ColmapAr
     return UnavailableError(FailureMessage(
         command, run.log_path, fmt::format("could not start: {}", std::strerror(spawn_error))));
   }
+  // Killed with scanplan on Ctrl-C or SIGTERM (util/interrupt.h).
+  const ScopedChildGroup child_group(pid);
 
   // Poll: COLMAP runs for seconds to minutes, so 20 ms of latency is nothing
   // and keeps this free of signal handlers.

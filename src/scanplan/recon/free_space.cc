@@ -11,7 +11,7 @@
 #include <string>
 #include <string_view>
 
-#include "scanplan/io/file_util.h"
+#include "scanplan/util/file_util.h"
 
 namespace scanplan {
 namespace {

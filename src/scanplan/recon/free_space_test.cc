@@ -11,7 +11,7 @@
 #include <fstream>
 #include <string>
 
-#include "scanplan/io/file_util.h"
+#include "scanplan/util/file_util.h"
 #include "scanplan/util/random.h"
 
 namespace scanplan {

@@ -8,7 +8,7 @@
 #include <limits>
 #include <numbers>
 
-#include "scanplan/io/file_util.h"
+#include "scanplan/util/file_util.h"
 #include "scanplan/recon/pair_selection.h"
 
 namespace scanplan {

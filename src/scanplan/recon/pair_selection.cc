@@ -8,7 +8,7 @@
 #include <numbers>
 
 #include "scanplan/geometry/point_kd_tree.h"
-#include "scanplan/io/file_util.h"
+#include "scanplan/util/file_util.h"
 
 namespace scanplan {
 namespace {

@@ -9,7 +9,7 @@
 #include <set>
 
 #include "scanplan/geometry/primitives.h"
-#include "scanplan/io/file_util.h"
+#include "scanplan/util/file_util.h"
 
 namespace scanplan {
 namespace {

@@ -4,7 +4,7 @@
 
 #include <cctype>
 
-#include "scanplan/io/file_util.h"
+#include "scanplan/util/file_util.h"
 #include "scanplan/io/json_fields.h"
 #include "scanplan/util/log.h"
 
@@ -159,7 +159,7 @@ StatusOr<FlyResult> FlyMission(const Mission& mission, const Renderer& renderer,
                        : std::vector<Capture>{};
   const fs::path report_path = out_dir / "flight_report.json";
   result.report = ReportJson(options, mission, check, captures, false);
-  RETURN_IF_ERROR(WriteFileAtomically(report_path, result.report.dump(2) + "\n"));
+  RETURN_IF_ERROR(WriteFileAtomically(report_path, JsonText(result.report, 2) + "\n"));
   if (!check.ok() && !options.allow_collisions) return result;  // nothing rendered
   for (const ClearanceViolation& v : check.violations) {
     LogWarning("fly: {} (collisions allowed)", DescribeViolation(v, check));
@@ -176,7 +176,7 @@ StatusOr<FlyResult> FlyMission(const Mission& mission, const Renderer& renderer,
   LogInfo("fly: rendered {} photos in {:.1f} s ({:.2f} Mpx/s)", rendered.images_written,
           rendered.seconds, rendered.megapixels_per_second);
   result.report = ReportJson(options, mission, check, captures, true);
-  RETURN_IF_ERROR(WriteFileAtomically(report_path, result.report.dump(2) + "\n"));
+  RETURN_IF_ERROR(WriteFileAtomically(report_path, JsonText(result.report, 2) + "\n"));
   return result;
 }
 

@@ -16,7 +16,7 @@
 #include <system_error>
 #include <utility>
 
-#include "scanplan/io/file_util.h"
+#include "scanplan/util/file_util.h"
 #include "scanplan/io/image_io.h"
 #include "scanplan/util/timer.h"
 

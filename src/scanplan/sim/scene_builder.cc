@@ -354,7 +354,8 @@ void SceneBuilder::AddPlanarPolygon(const std::vector<Eigen::Vector3d>& corners,
   SCANPLAN_CHECK(normal.norm() > 0.0) << "degenerate polygon";
   const auto [e1, e2] = PlaneFrame(normal.normalized());
   const int chart = NewChart(surface);
-  auto vertex = [&](const Eigen::Vector3d& p) {
+  // e1 and e2 captured by name: clang 14 cannot capture structured bindings.
+  auto vertex = [&, e1 = e1, e2 = e2](const Eigen::Vector3d& p) {
     return AddVertex(chart, p, Eigen::Vector2d((p - corners[0]).dot(e1), (p - corners[0]).dot(e2)));
   };
   std::vector<int> ids;
@@ -812,7 +813,7 @@ Status SceneBuilder::AddLoft(const std::vector<std::vector<Eigen::Vector3d>>& se
     const auto [e1, e2] =
         PlaneFrame(normal.norm() > 0 ? normal.normalized() : Eigen::Vector3d::UnitX());
     const int chart = NewChart(hull);
-    auto st = [&](const Eigen::Vector3d& p) {
+    auto st = [&, e1 = e1, e2 = e2](const Eigen::Vector3d& p) {  // clang 14: see AddPlanarPolygon
       return Eigen::Vector2d((p - centroid).dot(e1), (p - centroid).dot(e2));
     };
     const int c = AddVertex(chart, centroid, st(centroid));

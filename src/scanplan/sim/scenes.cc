@@ -7,10 +7,11 @@
 #include <nlohmann/json.hpp>
 #include <set>
 
-#include "scanplan/io/file_util.h"
+#include "scanplan/util/file_util.h"
 #include "scanplan/sim/procedural_texture.h"
 #include "scanplan/sim/scene_builder.h"
 #include "scanplan/util/random.h"
+#include "scanplan/io/json_fields.h"
 
 namespace scanplan {
 namespace {
@@ -503,7 +504,7 @@ std::string SceneInfoToJson(const SceneInfo& info) {
       {"triangles", info.triangles},
       {"texture_pixels", info.texture_pixels},
   };
-  return json.dump(2) + "\n";
+  return JsonText(json, 2) + "\n";
 }
 
 StatusOr<SceneInfo> SceneInfoFromJson(std::string_view text, std::string_view source) {

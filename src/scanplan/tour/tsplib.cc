@@ -5,11 +5,11 @@
 #include <algorithm>
 #include <charconv>
 #include <cmath>
-#include <fstream>
 #include <optional>
 #include <sstream>
 
 #include "scanplan/util/check.h"
+#include "scanplan/util/file_util.h"
 
 namespace scanplan {
 namespace {
@@ -81,19 +81,7 @@ Status Malformed(std::string_view file, int line, std::string_view what) {
 }
 
 StatusOr<std::string> ReadText(const std::filesystem::path& path) {
-  std::error_code error;
-  if (!std::filesystem::exists(path, error)) {
-    return NotFoundError(fmt::format("{}: no such file", path.string()));
-  }
-  if (std::filesystem::is_directory(path, error)) {
-    return InvalidArgumentError(
-        fmt::format("{}: is a folder, but a TSPLIB file is expected", path.string()));
-  }
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return NotFoundError(fmt::format("{}: cannot be opened for reading", path.string()));
-  std::stringstream buffer;
-  buffer << in.rdbuf();
-  return buffer.str();
+  return ReadTextFile(path, "TSPLIB");  // a FIFO or /dev/zero would block or never end
 }
 
 // "KEY : VALUE" / "KEY: VALUE" / "KEY :VALUE" / "KEY" -> (KEY, VALUE).
@@ -108,7 +96,9 @@ std::pair<std::string_view, std::string_view> SplitKey(std::string_view line) {
   return {Trim(line.substr(0, colon)), Trim(line.substr(colon + 1))};
 }
 
-int Nint(double x) { return static_cast<int>(x + 0.5); }
+// TSPLIB's nint, (int)(x + 0.5), kept in double: no overflow for any x (the
+// reader bounds coordinates so distances stay well inside int's range).
+double Nint(double x) { return std::floor(x + 0.5); }
 
 double GeoRadians(double ddd_mm) {
   constexpr double kPi = 3.141592;  // TSPLIB's value, not M_PI
@@ -144,6 +134,22 @@ std::vector<std::pair<int, int>> Cells(Triangle triangle, int n) {
   return cells;
 }
 
+// Cells(triangle, n).size(), without building them.
+size_t CellCount(Triangle triangle, int n) {
+  const size_t m = static_cast<size_t>(n);
+  switch (triangle) {
+    case Triangle::kFull:
+      return m * m;
+    case Triangle::kUpper:
+    case Triangle::kLower:
+      return m * (m - 1) / 2;
+    case Triangle::kUpperDiag:
+    case Triangle::kLowerDiag:
+      return m * (m + 1) / 2;
+  }
+  return 0;
+}
+
 // Reads `count` whitespace-separated numbers from the following lines.
 Status ReadNumbers(Lines& lines, std::string_view file, std::string_view section, size_t count,
                    std::vector<double>& numbers, std::vector<int>& number_lines) {
@@ -175,12 +181,13 @@ Status ReadNumbers(Lines& lines, std::string_view file, std::string_view section
   return OkStatus();
 }
 
-// The value of a DIMENSION line: an integer in 1..1000000.
-StatusOr<int> ParseDimension(std::string_view value, std::string_view file, int line_number) {
+// The value of a DIMENSION line: an integer in 1..max.
+StatusOr<int> ParseDimension(std::string_view value, std::string_view file, int line_number,
+                             int max, std::string_view why) {
   const std::optional<long long> n = ToInteger(value);
-  if (!n || *n < 1 || *n > 1000000) {
+  if (!n || *n < 1 || *n > max) {
     return Malformed(file, line_number,
-                     fmt::format("DIMENSION '{}' is not an integer in 1..1000000", value));
+                     fmt::format("DIMENSION '{}' is not an integer in 1..{}{}", value, max, why));
   }
   return static_cast<int>(*n);
 }
@@ -214,7 +221,7 @@ double TsplibDistance(TsplibEdgeWeightType type, const Eigen::Vector2d& a,
       return std::ceil(std::sqrt(dx * dx + dy * dy));
     case TsplibEdgeWeightType::kAtt: {
       const double r = std::sqrt((dx * dx + dy * dy) / 10.0);
-      const int t = Nint(r);
+      const double t = Nint(r);
       return t < r ? t + 1 : t;
     }
     case TsplibEdgeWeightType::kGeo: {
@@ -226,7 +233,7 @@ double TsplibDistance(TsplibEdgeWeightType type, const Eigen::Vector2d& a,
       const double q1 = std::cos(lon_a - lon_b);
       const double q2 = std::cos(lat_a - lat_b);
       const double q3 = std::cos(lat_a + lat_b);
-      return static_cast<int>(kRrr * std::acos(0.5 * ((1.0 + q1) * q2 - (1.0 - q1) * q3)) + 1.0);
+      return std::trunc(kRrr * std::acos(0.5 * ((1.0 + q1) * q2 - (1.0 - q1) * q3)) + 1.0);
     }
     case TsplibEdgeWeightType::kExplicit:
       break;
@@ -289,6 +296,12 @@ StatusOr<TsplibInstance> ParseTsplib(std::string_view text, std::string_view fil
         return Malformed(file, lines.line_number(),
                          fmt::format("node id {} is outside 1..{} (DIMENSION)", *id, dimension));
       }
+      if (!(std::abs(*x) <= kMaxTsplibCoordinate && std::abs(*y) <= kMaxTsplibCoordinate)) {
+        return Malformed(file, lines.line_number(),
+                         fmt::format("node {} has the coordinate ({}, {}); coordinates must be "
+                                     "finite and within +-{:g} (distances are integers)",
+                                     *id, fields[1], fields[2], kMaxTsplibCoordinate));
+      }
       if (seen[*id - 1]) {
         return Malformed(file, lines.line_number(),
                          fmt::format("node id {} appears twice in {}", *id, section));
@@ -319,7 +332,9 @@ StatusOr<TsplibInstance> ParseTsplib(std::string_view text, std::string_view fil
             line_number, value));
       }
     } else if (key == "DIMENSION") {
-      ASSIGN_OR_RETURN(dimension, ParseDimension(value, file, line_number));
+      ASSIGN_OR_RETURN(dimension,
+                       ParseDimension(value, file, line_number, kMaxTsplibDimension,
+                                      " (the cost matrix is dense: n^2 doubles)"));
     } else if (key == "EDGE_WEIGHT_TYPE") {
       if (value == "EUC_2D") {
         type = TsplibEdgeWeightType::kEuc2d;
@@ -368,12 +383,17 @@ StatusOr<TsplibInstance> ParseTsplib(std::string_view text, std::string_view fil
       weights_line = line_number;
       std::vector<int> number_lines;
       RETURN_IF_ERROR(ReadNumbers(lines, file, "EDGE_WEIGHT_SECTION",
-                                  Cells(*format, dimension).size(), weights, number_lines));
+                                  CellCount(*format, dimension), weights, number_lines));
       for (size_t k = 0; k < weights.size(); ++k) {
         if (weights[k] < 0) {
           return InvalidArgumentError(
               fmt::format("{}:{}: edge weight {} is negative; TSP weights must be >= 0", file,
                           number_lines[k], weights[k]));
+        }
+        if (!(weights[k] <= kMaxTsplibWeight)) {
+          return InvalidArgumentError(
+              fmt::format("{}:{}: edge weight {} is not a number of at most {:g}", file,
+                          number_lines[k], weights[k], kMaxTsplibWeight));
         }
       }
     } else {
@@ -462,7 +482,7 @@ StatusOr<std::vector<int>> ParseTsplibTour(std::string_view text, std::string_vi
                         line_number, value));
       }
     } else if (key == "DIMENSION") {
-      ASSIGN_OR_RETURN(dimension, ParseDimension(value, file, line_number));
+      ASSIGN_OR_RETURN(dimension, ParseDimension(value, file, line_number, 1000000, ""));
     } else if (key == "TOUR_SECTION") {
       // DIMENSION is optional in tour files (rd100.opt.tour has none): then
       // the ids must be 1..count, each once.

@@ -34,10 +34,12 @@
 // have spaces around it or none. Tours (.opt.tour, TYPE : TOUR): a
 // TOUR_SECTION of 1-based node ids ending with -1.
 //
-// Errors: NOT_FOUND for a missing file; DATA_LOSS for malformed content
-// (unknown keyword, a bad number, a missing section, a wrong count, a
-// duplicate id), INVALID_ARGUMENT for a well-formed file of a kind not
-// supported here (TYPE ATSP, EDGE_WEIGHT_TYPE MAN_2D, ...). Every message
+// Errors: NOT_FOUND for a missing file, INVALID_ARGUMENT for a folder, a FIFO
+// or a device; DATA_LOSS for malformed content (unknown keyword, a bad
+// number, a missing section, a wrong count, a duplicate id, a DIMENSION or
+// coordinate beyond the bounds below), INVALID_ARGUMENT for a well-formed
+// file of a kind not supported here (TYPE ATSP, EDGE_WEIGHT_TYPE MAN_2D,
+// ...) or a weight beyond the bound. Every message
 // names the file and line ("att48.tsp:12: ...") and says what is expected.
 // Thread-safe: pure functions; the distance matrix is filled with OpenMP
 // (each entry independently, so the result does not depend on threads).
@@ -76,6 +78,14 @@ struct TsplibInstance {
 // kExplicit (a CHECK).
 double TsplibDistance(TsplibEdgeWeightType type, const Eigen::Vector2d& a,
                       const Eigen::Vector2d& b);
+
+// Bounds of what ParseTsplib accepts, each named in its error: the cost
+// matrix is dense (n^2 doubles: 800 MB at the limit, so a 70-byte header
+// cannot ask for 80 GB), and coordinates and weights keep every distance
+// and tour length an exact integer in a double.
+inline constexpr int kMaxTsplibDimension = 10000;
+inline constexpr double kMaxTsplibCoordinate = 1e8;
+inline constexpr double kMaxTsplibWeight = 1e9;
 
 // Parses the text of a .tsp file; `file_name` is used in messages only.
 StatusOr<TsplibInstance> ParseTsplib(std::string_view text, std::string_view file_name);

@@ -2,6 +2,7 @@
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+#include <sys/stat.h>
 
 #include <filesystem>
 #include <fstream>
@@ -169,6 +170,20 @@ TEST(TsplibTest, BadFilesNameFileAndLine) {
        StatusCode::kInvalidArgument, "b.tsp:6: FULL_MATRIX is not symmetric: entry (2, 3) = 3"},
       {head + "EDGE_WEIGHT_TYPE : EXPLICIT\nEDGE_WEIGHT_FORMAT : UPPER_ROW\n",
        StatusCode::kDataLoss, "EDGE_WEIGHT_TYPE EXPLICIT but no EDGE_WEIGHT_SECTION"},
+      // Found by probing: a dense n^2 matrix for DIMENSION 100000 (80 GB); a
+      // coordinate whose distance overflowed int (undefined behaviour, then
+      // "cost matrix entry (0, 1) = -2147483648 is negative" naming no file).
+      {"NAME : b\nTYPE : TSP\nDIMENSION : 100000\n", StatusCode::kDataLoss,
+       "b.tsp:3: DIMENSION '100000' is not an integer in 1..10000 (the cost matrix is dense"},
+      {head + "EDGE_WEIGHT_TYPE : EUC_2D\nNODE_COORD_SECTION\n1 0 0\n2 4294967296 0\n3 0 5\n",
+       StatusCode::kDataLoss,
+       "b.tsp:7: node 2 has the coordinate (4294967296, 0); coordinates must be finite and "
+       "within +-1e+08"},
+      {head + "EDGE_WEIGHT_TYPE : EUC_2D\nNODE_COORD_SECTION\n1 0 0\n2 0 -1e300\n3 0 5\n",
+       StatusCode::kDataLoss, "b.tsp:7: node 2 has the coordinate (0, -1e300)"},
+      {head + "EDGE_WEIGHT_TYPE : EXPLICIT\nEDGE_WEIGHT_FORMAT : UPPER_ROW\nEDGE_WEIGHT_SECTION\n"
+              "1 2e9 3\n",
+       StatusCode::kInvalidArgument, "b.tsp:7: edge weight 2000000000 is not a number of at most 1e+09"},
   };
   for (const BadCase& bad : cases) {
     SCOPED_TRACE(bad.text);
@@ -211,12 +226,21 @@ TEST(TsplibTest, BadToursNameFileAndLine) {
 TEST(TsplibTest, MissingFilesAndBadOptimalValues) {
   const fs::path dir =
       fs::temp_directory_path() / ("scanplan_tsplib_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
   fs::create_directories(dir);
   const StatusOr<TsplibInstance> missing = ReadTsplib(dir / "none.tsp");
   EXPECT_EQ(missing.status().code(), StatusCode::kNotFound);
   EXPECT_THAT(missing.status().message(), HasSubstr("none.tsp: no such file"));
   EXPECT_EQ(ReadTsplibTour(dir / "none.opt.tour").status().code(), StatusCode::kNotFound);
   EXPECT_EQ(ReadTsplib(dir).status().code(), StatusCode::kInvalidArgument);
+  // /dev/zero ran out of memory after 10 s and a FIFO blocked forever: not regular files.
+  ASSERT_EQ(::mkfifo((dir / "pipe.tsp").c_str(), 0600), 0);
+  for (const fs::path& special : {fs::path("/dev/zero"), dir / "pipe.tsp"}) {
+    const Status status = ReadTsplib(special).status();
+    EXPECT_EQ(status.code(), StatusCode::kInvalidArgument) << status.ToString();
+    EXPECT_THAT(status.message(), HasSubstr(special.string() + ": is not a regular file"));
+    EXPECT_EQ(ReadTsplibTour(special).status().code(), StatusCode::kInvalidArgument);
+  }
   std::ofstream(dir / "optimal_values.txt") << "# comment\nabc 3 EUC_2D 10\nabc 3 EUC_2D 11\n";
   const StatusOr<std::map<std::string, double>> twice =
       ReadTsplibOptimalValues(dir / "optimal_values.txt");

@@ -4,7 +4,7 @@
 
 #include <string>
 
-#include "scanplan/io/file_util.h"
+#include "scanplan/util/file_util.h"
 #include "scanplan/io/json_fields.h"
 
 namespace scanplan {
@@ -128,7 +128,7 @@ StatusOr<ViewPlan> ReadViewPlan(const std::filesystem::path& path) {
 }
 
 Status WriteViewPlan(const ViewPlan& plan, const std::filesystem::path& path) {
-  return WriteFileAtomically(path, ViewPlanToJson(plan).dump(2) + "\n");
+  return WriteFileAtomically(path, JsonText(ViewPlanToJson(plan), 2) + "\n");
 }
 
 }  // namespace scanplan

@@ -1,0 +1,37 @@
+// libFuzzer harness: the CLI's value parsers: ROI (inline, a text file, GeoJSON),
+// camera, vector, range, origin. Input: one byte choosing the parser, then the text.
+#include "cli_parse.h"
+#include "fuzz_input.h"
+
+extern "C" int LLVMFuzzerInitialize(int*, char***) {
+  scanplan::fuzz::QuietLogs();
+  return 0;
+}
+
+extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
+  using namespace scanplan;
+  const std::string_view text = fuzz::AsText(data, size);
+  if (text.empty()) return 0;
+  const std::string_view value = text.substr(1);
+  switch (static_cast<uint8_t>(text[0]) % 6) {
+    case 0:
+      (void)cli::ParseRoi(value, "--roi");
+      break;
+    case 1:
+      (void)cli::ParseRoi("@" + fuzz::WriteInput("roi.txt", value).string(), "--roi");
+      break;
+    case 2:
+      (void)cli::ParseCamera(value, "--camera");
+      break;
+    case 3:
+      (void)cli::ParseVector3(value, "--home");
+      break;
+    case 4:
+      (void)cli::ParseRange(value, "--gimbal-pitch");
+      break;
+    default:
+      (void)cli::ParseOriginAmsl(value, "--origin");
+      break;
+  }
+  return 0;
+}
