@@ -1,7 +1,7 @@
 // libFuzzer harness: ReadColmapModelBinary on cameras.bin, images.bin, points3D.bin.
 // Input: the three files separated by kPartSeparator.
-#include "scanplan/io/colmap_model.h"
 #include "fuzz_input.h"
+#include "scanplan/io/colmap_model.h"
 
 extern "C" int LLVMFuzzerInitialize(int*, char***) {
   scanplan::fuzz::QuietLogs();

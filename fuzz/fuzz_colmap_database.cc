@@ -1,6 +1,6 @@
 // libFuzzer harness: ReadColmapDatabase and ReadColmapFeatures on a COLMAP SQLite database.
-#include "scanplan/recon/colmap_database.h"
 #include "fuzz_input.h"
+#include "scanplan/recon/colmap_database.h"
 
 extern "C" int LLVMFuzzerInitialize(int*, char***) {
   scanplan::fuzz::QuietLogs();

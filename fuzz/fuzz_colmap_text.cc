@@ -1,7 +1,7 @@
 // libFuzzer harness: ReadColmapModelText on cameras.txt, images.txt, points3D.txt.
 // Input: the three files separated by kPartSeparator.
-#include "scanplan/io/colmap_model.h"
 #include "fuzz_input.h"
+#include "scanplan/io/colmap_model.h"
 
 extern "C" int LLVMFuzzerInitialize(int*, char***) {
   scanplan::fuzz::QuietLogs();

@@ -1,7 +1,7 @@
 // libFuzzer harness: ReadExif (Exiv2) and ReadImageSize on an image file.
+#include "fuzz_input.h"
 #include "scanplan/io/exif.h"
 #include "scanplan/io/image_io.h"
-#include "fuzz_input.h"
 
 extern "C" int LLVMFuzzerInitialize(int*, char***) {
   scanplan::fuzz::QuietLogs();

@@ -1,7 +1,7 @@
 // libFuzzer harness: ReadMesh and ReadPointCloud on an OBJ and the MTL it names (Assimp).
 // Input: the OBJ, then kPartSeparator, then the MTL (written as m.mtl).
-#include "scanplan/io/mesh_io.h"
 #include "fuzz_input.h"
+#include "scanplan/io/mesh_io.h"
 
 extern "C" int LLVMFuzzerInitialize(int*, char***) {
   scanplan::fuzz::QuietLogs();

@@ -1,7 +1,7 @@
 // libFuzzer harness: ReadMeshOrPointCloud on PLY (our reader), STL, glTF and GLB (Assimp).
 // Input: one byte choosing the format, then the file.
-#include "scanplan/io/mesh_io.h"
 #include "fuzz_input.h"
+#include "scanplan/io/mesh_io.h"
 
 extern "C" int LLVMFuzzerInitialize(int*, char***) {
   scanplan::fuzz::QuietLogs();

@@ -1,6 +1,6 @@
 // libFuzzer harness: ReadMission on mission.json.
-#include "scanplan/io/mission.h"
 #include "fuzz_input.h"
+#include "scanplan/io/mission.h"
 
 extern "C" int LLVMFuzzerInitialize(int*, char***) {
   scanplan::fuzz::QuietLogs();

@@ -1,7 +1,7 @@
 // libFuzzer harness: ReadMovingAiMap and ReadMovingAiScenario on .3dmap and .3dscen files.
 // Input: one byte choosing the reader, then the file.
-#include "scanplan/flight/movingai.h"
 #include "fuzz_input.h"
+#include "scanplan/flight/movingai.h"
 
 extern "C" int LLVMFuzzerInitialize(int*, char***) {
   scanplan::fuzz::QuietLogs();

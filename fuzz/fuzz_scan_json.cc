@@ -1,6 +1,6 @@
 // libFuzzer harness: ReadScanOptions on a work folder's scan.json (what a resume reads).
-#include "scanplan/pipeline/scan_options.h"
 #include "fuzz_input.h"
+#include "scanplan/pipeline/scan_options.h"
 
 extern "C" int LLVMFuzzerInitialize(int*, char***) {
   scanplan::fuzz::QuietLogs();

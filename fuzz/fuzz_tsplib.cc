@@ -1,6 +1,6 @@
 // libFuzzer harness: ParseTsplib and ParseTsplibTour on .tsp and .tour text.
-#include "scanplan/tour/tsplib.h"
 #include "fuzz_input.h"
+#include "scanplan/tour/tsplib.h"
 
 extern "C" int LLVMFuzzerInitialize(int*, char***) {
   scanplan::fuzz::QuietLogs();

@@ -1,6 +1,6 @@
 // libFuzzer harness: ReadViewPlan on views.json.
-#include "scanplan/viewpoints/view_plan.h"
 #include "fuzz_input.h"
+#include "scanplan/viewpoints/view_plan.h"
 
 extern "C" int LLVMFuzzerInitialize(int*, char***) {
   scanplan::fuzz::QuietLogs();

@@ -4,7 +4,7 @@ foreach(source IN LISTS cross_tests)
   get_filename_component(name ${source} NAME_WE)
   # recon_*, scan_loop_* and next_* tests run COLMAP on photos for minutes: label "slow" (CI runs them too).
   set(labels)
-  if(name MATCHES "^(recon|scan_loop|next)_")
+  if(name MATCHES "^(recon|scan_loop|next)_|^cli_flags_test$")
     set(labels slow)
   endif()
   scanplan_test(${name} SOURCES ${source} LIBS ${SCANPLAN_ALL_MODULES} LABELS ${labels})

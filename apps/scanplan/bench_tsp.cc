@@ -36,12 +36,13 @@
 #include <vector>
 
 #include "bench.h"
+#include "flag_names.h"
+#include "scanplan/io/json_fields.h"
 #include "scanplan/tour/lower_bound.h"
 #include "scanplan/tour/tsp.h"
 #include "scanplan/tour/tsplib.h"
 #include "scanplan/util/random.h"
 #include "scanplan/util/timer.h"
-#include "scanplan/io/json_fields.h"
 
 namespace scanplan::cli {
 namespace {
@@ -210,6 +211,11 @@ Status Run(const BenchTspArgs& args) {
   return OkStatus();
 }
 
+FlagNames BenchTspFlagNames() {
+  // What the library's messages call this command's flags (flag_names.h).
+  return {{"max_rounds", "--max-rounds"}, {"time_limit_s", "--time-limit-s"}};
+}
+
 }  // namespace
 
 Command AddBenchTsp(CLI::App& bench) {
@@ -240,7 +246,9 @@ Command AddBenchTsp(CLI::App& bench) {
   sub->add_option("--bound-iterations", args->bound_iterations, "Subgradient iterations of --bound")
       ->capture_default_str();
   sub->add_flag("--json", args->json, "Print JSON");
-  return {.name = "bench tsp", .app = sub, .run = [args] { return Run(*args); }};
+  return {.name = "bench tsp",
+          .app = sub,
+          .run = NamingFlags([args] { return Run(*args); }, BenchTspFlagNames())};
 }
 
 }  // namespace scanplan::cli

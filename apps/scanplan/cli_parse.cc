@@ -9,8 +9,8 @@
 #include <optional>
 #include <vector>
 
-#include "scanplan/util/file_util.h"
 #include "scanplan/io/json_fields.h"
+#include "scanplan/util/file_util.h"
 
 namespace scanplan::cli {
 namespace {

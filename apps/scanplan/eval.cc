@@ -20,6 +20,7 @@
 
 #include "cli_parse.h"
 #include "command.h"
+#include "flag_names.h"
 #include "scanplan/eval/coverage.h"
 #include "scanplan/eval/eval_json.h"
 #include "scanplan/eval/recon_metrics.h"
@@ -27,9 +28,9 @@
 #include "scanplan/geometry/mesh_stats.h"
 #include "scanplan/geometry/polygon.h"
 #include "scanplan/io/colmap_model.h"
+#include "scanplan/io/json_fields.h"
 #include "scanplan/io/mesh_io.h"
 #include "scanplan/util/timer.h"
-#include "scanplan/io/json_fields.h"
 
 namespace scanplan::cli {
 namespace {
@@ -187,6 +188,18 @@ Status RunCoverage(const CoverageArgs& args) {
   return OkStatus();
 }
 
+FlagNames EvalCoverageFlagNames() {
+  // What the library's messages call this command's flags (flag_names.h).
+  return {{"clearance_m", "--clearance"},
+          {"gsd_tolerance", "--gsd-tolerance"},
+          {"max_incidence_deg", "--max-incidence"},
+          {"min_height_m", "--min-height"},
+          {"min_triangulation_angle_deg", "--min-angle"},
+          {"num_coverable_directions", "--directions"},
+          {"spacing_m", "--spacing"},
+          {"target_gsd_m_per_px", "--gsd"}};
+}
+
 Command AddEvalCoverage(CLI::App& eval) {
   CLI::App* sub = eval.add_subcommand(
       "coverage", "Multi-view coverage of a ground-truth mesh by the photos of a COLMAP model");
@@ -227,7 +240,9 @@ Command AddEvalCoverage(CLI::App& eval) {
                   "from there reaches with --clearance, inside the ROI grown by 2 clearances + "
                   "5 m (scanplan scan's figure; needs --roi)");
   sub->add_flag("--json", args->json, "Print JSON instead of the summary line");
-  return {.name = "eval coverage", .app = sub, .run = [args] { return RunCoverage(*args); }};
+  return {.name = "eval coverage",
+          .app = sub,
+          .run = NamingFlags([args] { return RunCoverage(*args); }, EvalCoverageFlagNames())};
 }
 
 // ---- eval recon

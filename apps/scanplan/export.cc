@@ -16,8 +16,8 @@
 #include "command.h"
 #include "flag_names.h"
 #include "scanplan/geometry/geodesy.h"
-#include "scanplan/util/file_util.h"
 #include "scanplan/io/mission.h"
+#include "scanplan/util/file_util.h"
 
 namespace scanplan::cli {
 namespace {
@@ -123,7 +123,11 @@ Status Run(const ExportArgs& args) {
 
 FlagNames ExportFlagNames() {
   // What the library's messages call this command's flags (flag_names.h).
-  return {{"photo_s", "--photo-time"}, {"settle_s", "--settle"}, {"transit_hold_s", "--transit-hold"}, {"gimbal pitch range", "--gimbal-range"}, {"litchi_max_waypoints", "--litchi-max-waypoints"}};
+  return {{"photo_s", "--photo-time"},
+          {"settle_s", "--settle"},
+          {"transit_hold_s", "--transit-hold"},
+          {"gimbal pitch range", "--gimbal-range"},
+          {"litchi_max_waypoints", "--litchi-max-waypoints"}};
 }
 
 }  // namespace
@@ -157,7 +161,9 @@ Command RegisterExport(CLI::App& app) {
       ->capture_default_str();
   sub->add_option("--gimbal-range", args->gimbal_range,
                   "The gimbal's pitch range MIN,MAX in degrees (default -90,30)");
-  return {.name = "export", .app = sub, .run = NamingFlags([args] { return Run(*args); }, ExportFlagNames())};
+  return {.name = "export",
+          .app = sub,
+          .run = NamingFlags([args] { return Run(*args); }, ExportFlagNames())};
 }
 
 }  // namespace scanplan::cli

@@ -42,9 +42,8 @@ std::string NameFlags(std::string message, const FlagNames& names) {
   message = std::regex_replace(message, kPrefix, "");
   message = std::regex_replace(message, kQualifier, "");
   FlagNames sorted = names;
-  std::stable_sort(sorted.begin(), sorted.end(), [](const auto& a, const auto& b) {
-    return a.first.size() > b.first.size();
-  });
+  std::stable_sort(sorted.begin(), sorted.end(),
+                   [](const auto& a, const auto& b) { return a.first.size() > b.first.size(); });
   for (const auto& [field, flag] : sorted) ReplaceWord(message, field, flag);
   return message;
 }

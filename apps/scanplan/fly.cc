@@ -21,12 +21,12 @@
 #include "command.h"
 #include "flag_names.h"
 #include "scanplan/geometry/raycaster.h"
-#include "scanplan/util/file_util.h"
 #include "scanplan/io/mesh_io.h"
 #include "scanplan/io/mission.h"
 #include "scanplan/sim/flight_check.h"
 #include "scanplan/sim/render_set.h"
 #include "scanplan/sim/renderer.h"
+#include "scanplan/util/file_util.h"
 #include "scanplan/util/log.h"
 #include "scanplan/util/progress.h"
 
@@ -108,7 +108,9 @@ Status Run(const FlyArgs& args) {
 
 FlagNames FlyFlagNames() {
   // What the library's messages call this command's flags (flag_names.h).
-  return {{"drone_radius_m", "--drone-radius"}, {"margin_m", "--margin"}, {"name_prefix", "--name-prefix"}};
+  return {{"drone_radius_m", "--drone-radius"},
+          {"margin_m", "--margin"},
+          {"name_prefix", "--name-prefix"}};
 }
 
 }  // namespace
@@ -144,7 +146,9 @@ Command RegisterFly(CLI::App& app) {
   sub->add_flag("--depth", args->depth, "Also write COLMAP depth maps (depth/<name>.bin)");
   sub->add_flag("--allow-collisions", args->allow_collisions,
                 "Report clearance violations but render the photos anyway (exit code 0)");
-  return Command{.name = "fly", .app = sub, .run = NamingFlags([args]() -> Status { return Run(*args); }, FlyFlagNames())};
+  return Command{.name = "fly",
+                 .app = sub,
+                 .run = NamingFlags([args]() -> Status { return Run(*args); }, FlyFlagNames())};
 }
 
 }  // namespace scanplan::cli

@@ -21,8 +21,8 @@
 #include "scanplan/io/colmap_model.h"
 #include "scanplan/io/exif.h"
 #include "scanplan/io/image_io.h"
-#include "scanplan/io/mesh_io.h"
 #include "scanplan/io/json_fields.h"
+#include "scanplan/io/mesh_io.h"
 
 namespace scanplan::cli {
 namespace {

@@ -18,12 +18,12 @@
 #include "scanplan/analysis/planning_obstacles.h"
 #include "scanplan/geometry/raycaster.h"
 #include "scanplan/io/colmap_model.h"
-#include "scanplan/util/file_util.h"
 #include "scanplan/io/json_fields.h"
 #include "scanplan/io/mesh_io.h"
 #include "scanplan/io/mission.h"
 #include "scanplan/mission/view_mission.h"
 #include "scanplan/recon/free_space.h"
+#include "scanplan/util/file_util.h"
 #include "scanplan/viewpoints/view_plan.h"
 
 namespace scanplan::cli {
@@ -214,7 +214,21 @@ Status Run(const PlanArgs& args) {
 
 FlagNames PlanFlagNames() {
   // What the library's messages call this command's flags (flag_names.h).
-  return {{"max_flight_time_s", "--max-flight-time-s"}, {"z_min_m", "--min-height"}, {"z_max_m", "--max-height"}, {"neighbours", "--neighbours"}, {"resolution_m", "--resolution"}, {"clearance_m", "--clearance"}, {"cruise_speed_mps", "--speed"}, {"max_rounds", "--tour-rounds"}, {"time_limit_s", "--tour-time-limit-s"}, {"hover_time_s", "--hover"}, {"photo_time_s", "--photo-time"}, {"cloud_margin_m", "--cloud-margin"}, {"point_margin_m", "--point-margin"}, {"edge_extension_m", "--edge-extension"}, {"point_rise_m", "--point-rise"}};
+  return {{"max_flight_time_s", "--max-flight-time-s"},
+          {"z_min_m", "--min-height"},
+          {"z_max_m", "--max-height"},
+          {"neighbours", "--neighbours"},
+          {"resolution_m", "--resolution"},
+          {"clearance_m", "--clearance"},
+          {"cruise_speed_mps", "--speed"},
+          {"max_rounds", "--tour-rounds"},
+          {"time_limit_s", "--tour-time-limit-s"},
+          {"hover_time_s", "--hover"},
+          {"photo_time_s", "--photo-time"},
+          {"cloud_margin_m", "--cloud-margin"},
+          {"point_margin_m", "--point-margin"},
+          {"edge_extension_m", "--edge-extension"},
+          {"point_rise_m", "--point-rise"}};
 }
 
 }  // namespace
@@ -267,7 +281,9 @@ Command RegisterPlan(CLI::App& app) {
       ->capture_default_str();
   sub->add_option("--seed", args->seed, "Seed of the tour search")->capture_default_str();
   sub->add_option("--out", args->out, "mission.json to write")->required();
-  return {.name = "plan", .app = sub, .run = NamingFlags([args] { return Run(*args); }, PlanFlagNames())};
+  return {.name = "plan",
+          .app = sub,
+          .run = NamingFlags([args] { return Run(*args); }, PlanFlagNames())};
 }
 
 }  // namespace scanplan::cli

@@ -184,7 +184,9 @@ Command RegisterRecon(CLI::App& app) {
                 "constrain it badly)");
   sub->add_flag("--no-model-aligner", args->no_model_aligner,
                 "Skip the comparison with colmap model_aligner in SfM mode");
-  return {.name = "recon", .app = sub, .run = NamingFlags([args] { return Run(*args); }, ReconFlagNames())};
+  return {.name = "recon",
+          .app = sub,
+          .run = NamingFlags([args] { return Run(*args); }, ReconFlagNames())};
 }
 
 }  // namespace scanplan::cli

@@ -16,6 +16,7 @@
 #include <string>
 
 #include "command.h"
+#include "flag_names.h"
 #include "scanplan/io/colmap_model.h"
 #include "scanplan/io/mesh_io.h"
 #include "scanplan/sim/render_set.h"
@@ -23,6 +24,15 @@
 #include "scanplan/util/progress.h"
 
 namespace scanplan::cli {
+
+namespace {
+
+FlagNames RenderFlagNames() {
+  // What the library's messages call this command's flags (flag_names.h).
+  return {{"min_clearance_m", "--min-clearance"}, {"texture_path", "--texture"}};
+}
+
+}  // namespace
 
 Command RegisterRender(CLI::App& app) {
   CLI::App* sub = app.add_subcommand(
@@ -67,31 +77,35 @@ Command RegisterRender(CLI::App& app) {
                 "Replace every texture coordinate v by 1 - v (files that break their format's "
                 "UV convention, such as the head scan GLB)");
   return Command{
-      .name = "render", .app = sub, .run = [args]() -> Status {
-        ASSIGN_OR_RETURN(TriangleMesh scene,
-                         ReadMesh(args->scene, {.texture_path = args->texture,
-                                                .flip_texture_v = args->flip_texture_v}));
-        ASSIGN_OR_RETURN(const ColmapModel model, ReadColmapModel(args->cameras));
-        ASSIGN_OR_RETURN(const std::vector<RenderView> views, ViewsFromColmapModel(model));
-        if (views.empty()) {
-          return InvalidArgumentError(
-              fmt::format("{}: the COLMAP model has no images to render", args->cameras));
-        }
-        ASSIGN_OR_RETURN(std::unique_ptr<Renderer> renderer,
-                         Renderer::Create(std::move(scene), {.samples_per_axis = args->samples,
-                                                             .shadows = !args->no_shadows}));
-        ProgressBar bar;
-        ASSIGN_OR_RETURN(const RenderSetResult result,
-                         RenderSet(*renderer, views, args->out,
-                                   {.image_format = args->format,
-                                    .write_depth = args->depth,
-                                    .min_clearance_m = args->min_clearance_m},
-                                   bar.AsCallback()));
-        std::printf("rendered %zu images to %s in %.2f s (%.2f megapixels/s)\n",
-                    result.images_written, args->out.c_str(), result.seconds,
-                    result.megapixels_per_second);
-        return OkStatus();
-      }};
+      .name = "render",
+      .app = sub,
+      .run = NamingFlags(
+          [args]() -> Status {
+            ASSIGN_OR_RETURN(TriangleMesh scene,
+                             ReadMesh(args->scene, {.texture_path = args->texture,
+                                                    .flip_texture_v = args->flip_texture_v}));
+            ASSIGN_OR_RETURN(const ColmapModel model, ReadColmapModel(args->cameras));
+            ASSIGN_OR_RETURN(const std::vector<RenderView> views, ViewsFromColmapModel(model));
+            if (views.empty()) {
+              return InvalidArgumentError(
+                  fmt::format("{}: the COLMAP model has no images to render", args->cameras));
+            }
+            ASSIGN_OR_RETURN(std::unique_ptr<Renderer> renderer,
+                             Renderer::Create(std::move(scene), {.samples_per_axis = args->samples,
+                                                                 .shadows = !args->no_shadows}));
+            ProgressBar bar;
+            ASSIGN_OR_RETURN(const RenderSetResult result,
+                             RenderSet(*renderer, views, args->out,
+                                       {.image_format = args->format,
+                                        .write_depth = args->depth,
+                                        .min_clearance_m = args->min_clearance_m},
+                                       bar.AsCallback()));
+            std::printf("rendered %zu images to %s in %.2f s (%.2f megapixels/s)\n",
+                        result.images_written, args->out.c_str(), result.seconds,
+                        result.megapixels_per_second);
+            return OkStatus();
+          },
+          RenderFlagNames())};
 }
 
 }  // namespace scanplan::cli

@@ -12,11 +12,11 @@
 
 #include "cli_parse.h"
 #include "command.h"
-#include "scanplan/util/file_util.h"
 #include "scanplan/io/mesh_io.h"
 #include "scanplan/io/obj_writer.h"
 #include "scanplan/pipeline/scan_loop.h"
 #include "scanplan/sim/scenes.h"
+#include "scanplan/util/file_util.h"
 
 namespace scanplan::cli {
 namespace {

@@ -14,9 +14,9 @@
 
 #include "command.h"
 #include "flag_names.h"
-#include "scanplan/util/file_util.h"
 #include "scanplan/io/obj_writer.h"
 #include "scanplan/sim/scenes.h"
+#include "scanplan/util/file_util.h"
 #include "scanplan/util/timer.h"
 
 namespace scanplan::cli {
@@ -136,7 +136,9 @@ Command RegisterScene(CLI::App& app) {
   sub->add_option("--jpeg-quality", args->jpeg_quality, "JPEG quality of the textures, 1-100")
       ->check(CLI::Range(1, 100));
   sub->add_flag("--png", args->png, "Write lossless PNG textures instead of JPEG");
-  return Command{.name = "scene", .app = sub, .run = NamingFlags([args]() { return RunScene(*args); }, SceneFlagNames())};
+  return Command{.name = "scene",
+                 .app = sub,
+                 .run = NamingFlags([args]() { return RunScene(*args); }, SceneFlagNames())};
 }
 
 }  // namespace scanplan::cli

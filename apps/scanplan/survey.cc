@@ -21,7 +21,23 @@ namespace {
 
 FlagNames SurveyFlagNames() {
   // What the library's messages call this command's flags (flag_names.h).
-  return {{"front_overlap", "--front-overlap"}, {"side_overlap", "--side-overlap"}, {"ground_height_m", "--ground-height"}, {"margin_footprints", "--margin"}, {"max_altitude_m", "--max-altitude"}, {"min_altitude_m", "--min-altitude"}, {"max_photos", "--max-photos"}, {"oblique_pitch_deg", "--oblique-pitch"}, {"orbit_pitch_deg", "--orbit-pitch"}, {"orbit_radius_m", "--orbit-radius"}, {"speed_mps", "--speed"}, {"sweep_heading_deg", "--sweep-heading"}, {"altitude_m", "--altitude"}, {"gsd_m_per_px", "--gsd"}, {"home", "--home"}, {"camera", "--camera"}, {"roi", "--roi"}};
+  return {{"front_overlap", "--front-overlap"},
+          {"side_overlap", "--side-overlap"},
+          {"ground_height_m", "--ground-height"},
+          {"margin_footprints", "--margin"},
+          {"max_altitude_m", "--max-altitude"},
+          {"min_altitude_m", "--min-altitude"},
+          {"max_photos", "--max-photos"},
+          {"oblique_pitch_deg", "--oblique-pitch"},
+          {"orbit_pitch_deg", "--orbit-pitch"},
+          {"orbit_radius_m", "--orbit-radius"},
+          {"speed_mps", "--speed"},
+          {"sweep_heading_deg", "--sweep-heading"},
+          {"altitude_m", "--altitude"},
+          {"gsd_m_per_px", "--gsd"},
+          {"home", "--home"},
+          {"camera", "--camera"},
+          {"roi", "--roi"}};
 }
 
 }  // namespace
@@ -99,41 +115,46 @@ Command RegisterSurvey(CLI::App& app) {
   sub->add_option("--out", args->out, "Mission file to write")->capture_default_str();
 
   return Command{
-      .name = "survey", .app = sub, .run = NamingFlags([args]() -> Status {
-        SurveyOptions options = args->options;
-        if (args->altitude->count() > 0) options.altitude_m = args->altitude_m;
-        if (args->gsd->count() > 0) options.gsd_m_per_px = args->gsd_m_per_px;
-        if (args->sweep->count() > 0) options.sweep_heading_deg = args->sweep_heading_deg;
-        if (args->oblique_pitch->count() > 0) options.oblique = true;
-        if (args->orbit_radius->count() > 0) {
-          options.orbit_radius_m = args->orbit_radius_m;
-        }
-        if (args->orbit_pitch->count() > 0) {
-          options.orbit_pitch_deg = args->orbit_pitch_deg;
-        }
-        RETURN_IF_ERROR(options.Check());
-        ASSIGN_OR_RETURN(const Polygon2d roi, ParseRoi(args->roi, "--roi"));
-        ASSIGN_OR_RETURN(const Camera camera, ParseCamera(args->camera, "--camera"));
-        Eigen::Vector3d home(0.0, 0.0, options.ground_height_m);
-        if (!args->home.empty()) {
-          ASSIGN_OR_RETURN(home, ParseVector3(args->home, "--home"));
-        }
-        ASSIGN_OR_RETURN(const Mission mission, PlanSurvey(roi, camera, home, options));
-        RETURN_IF_ERROR(WriteMission(mission, args->out));
-        const auto& s = mission.metadata["survey"];
-        std::printf(
-            "%s\n",
-            fmt::format("wrote {}: {} photos ({} nadir on {} lines, {} oblique, {} "
-                        "orbit) in {} flights at {:.2f} m above ground (GSD {:.4f} "
-                        "m/px), path {:.1f} m",
-                        args->out, s["num_photos"].get<size_t>(),
-                        s["num_nadir_photos"].get<size_t>(), s["num_lines"].get<size_t>(),
-                        s["num_oblique_photos"].get<size_t>(), s["num_orbit_photos"].get<size_t>(),
-                        s["num_flights"].get<size_t>(), s["altitude_m"].get<double>(),
-                        s["gsd_m_per_px"].get<double>(), s["path_length_m"].get<double>())
-                .c_str());
-        return OkStatus();
-      }, SurveyFlagNames())};
+      .name = "survey",
+      .app = sub,
+      .run = NamingFlags(
+          [args]() -> Status {
+            SurveyOptions options = args->options;
+            if (args->altitude->count() > 0) options.altitude_m = args->altitude_m;
+            if (args->gsd->count() > 0) options.gsd_m_per_px = args->gsd_m_per_px;
+            if (args->sweep->count() > 0) options.sweep_heading_deg = args->sweep_heading_deg;
+            if (args->oblique_pitch->count() > 0) options.oblique = true;
+            if (args->orbit_radius->count() > 0) {
+              options.orbit_radius_m = args->orbit_radius_m;
+            }
+            if (args->orbit_pitch->count() > 0) {
+              options.orbit_pitch_deg = args->orbit_pitch_deg;
+            }
+            RETURN_IF_ERROR(options.Check());
+            ASSIGN_OR_RETURN(const Polygon2d roi, ParseRoi(args->roi, "--roi"));
+            ASSIGN_OR_RETURN(const Camera camera, ParseCamera(args->camera, "--camera"));
+            Eigen::Vector3d home(0.0, 0.0, options.ground_height_m);
+            if (!args->home.empty()) {
+              ASSIGN_OR_RETURN(home, ParseVector3(args->home, "--home"));
+            }
+            ASSIGN_OR_RETURN(const Mission mission, PlanSurvey(roi, camera, home, options));
+            RETURN_IF_ERROR(WriteMission(mission, args->out));
+            const auto& s = mission.metadata["survey"];
+            std::printf(
+                "%s\n",
+                fmt::format("wrote {}: {} photos ({} nadir on {} lines, {} oblique, {} "
+                            "orbit) in {} flights at {:.2f} m above ground (GSD {:.4f} "
+                            "m/px), path {:.1f} m",
+                            args->out, s["num_photos"].get<size_t>(),
+                            s["num_nadir_photos"].get<size_t>(), s["num_lines"].get<size_t>(),
+                            s["num_oblique_photos"].get<size_t>(),
+                            s["num_orbit_photos"].get<size_t>(), s["num_flights"].get<size_t>(),
+                            s["altitude_m"].get<double>(), s["gsd_m_per_px"].get<double>(),
+                            s["path_length_m"].get<double>())
+                    .c_str());
+            return OkStatus();
+          },
+          SurveyFlagNames())};
 }
 
 }  // namespace scanplan::cli

@@ -24,8 +24,8 @@
 #include "flight_space.h"
 #include "scanplan/analysis/deficiency.h"
 #include "scanplan/io/colmap_model.h"
-#include "scanplan/util/file_util.h"
 #include "scanplan/io/mesh_io.h"
+#include "scanplan/util/file_util.h"
 #include "scanplan/util/timer.h"
 #include "scanplan/viewpoints/plan_views.h"
 
@@ -79,7 +79,9 @@ Status Run(const ViewsArgs& args) {
   // ---- Inputs.
   std::optional<ColmapModel> model;
   if (!args.model.empty()) {
-    ASSIGN_OR_RETURN(ColmapModel read, ReadColmapModel(args.model));
+    StatusOr<ColmapModel> read_or = ReadColmapModel(args.model);
+    if (!read_or.ok()) return read_or.status().WithContext("--model");
+    ColmapModel read = *std::move(read_or);
     model = std::move(read);
   }
   std::optional<Camera> camera;
@@ -244,7 +246,30 @@ Status Run(const ViewsArgs& args) {
 
 FlagNames ViewsFlagNames() {
   // What the library's messages call this command's flags (flag_names.h).
-  return {{"distance_factors", "--distance-factors"}, {"gsd_tolerance", "--gsd-tolerance"}, {"epsilon_m", "--epsilon"}, {"min_gimbal_pitch_deg", "--gimbal-range min"}, {"max_gimbal_pitch_deg", "--gimbal-range max"}, {"hypothesis_weight", "--hypotheses"}, {"image_margin", "--image-margin"}, {"max_angle_deg", "--max-angle"}, {"max_edge_length_m", "--max-edge"}, {"max_incidence_deg", "--max-incidence"}, {"max_points", "--max-points"}, {"min_points", "--min-points"}, {"max_samples_per_target", "--max-samples"}, {"min_gain_footprint_fraction", "--min-gain"}, {"practical_angle_deg", "--practical-angle"}, {"num_sphere_points", "--sphere-points"}, {"wide_angle_deg", "--wide-angle"}, {"target_gsd_m_per_px", "--gsd"}, {"clearance_m", "--clearance"}, {"resolution_m", "--resolution"}, {"z_min_m", "--min-height"}, {"z_max_m", "--max-height"}, {"min_height_m", "--min-height"}, {"max_height_m", "--max-height"}};
+  return {{"distance_factors", "--distance-factors"},
+          {"gsd_tolerance", "--gsd-tolerance"},
+          {"epsilon_m", "--epsilon"},
+          {"min_gimbal_pitch_deg", "--gimbal-range min"},
+          {"max_gimbal_pitch_deg", "--gimbal-range max"},
+          {"hypothesis_weight", "--hypotheses"},
+          {"image_margin", "--image-margin"},
+          {"max_angle_deg", "--max-angle"},
+          {"max_edge_length_m", "--max-edge"},
+          {"max_incidence_deg", "--max-incidence"},
+          {"max_points", "--max-points"},
+          {"min_points", "--min-points"},
+          {"max_samples_per_target", "--max-samples"},
+          {"min_gain_footprint_fraction", "--min-gain"},
+          {"practical_angle_deg", "--practical-angle"},
+          {"num_sphere_points", "--sphere-points"},
+          {"wide_angle_deg", "--wide-angle"},
+          {"target_gsd_m_per_px", "--gsd"},
+          {"clearance_m", "--clearance"},
+          {"resolution_m", "--resolution"},
+          {"z_min_m", "--min-height"},
+          {"z_max_m", "--max-height"},
+          {"min_height_m", "--min-height"},
+          {"max_height_m", "--max-height"}};
 }
 
 }  // namespace
@@ -332,7 +357,9 @@ Command RegisterViews(CLI::App& app) {
   sub->add_option("--seed", args->seed, "Seed of the thesis method's random choice")
       ->capture_default_str();
   sub->add_option("--out", args->out, "views.json to write (and views.ply beside it)")->required();
-  return {.name = "views", .app = sub, .run = NamingFlags([args] { return Run(*args); }, ViewsFlagNames())};
+  return {.name = "views",
+          .app = sub,
+          .run = NamingFlags([args] { return Run(*args); }, ViewsFlagNames())};
 }
 
 }  // namespace scanplan::cli

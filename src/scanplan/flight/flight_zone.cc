@@ -110,8 +110,10 @@ StatusOr<FlightZone> FlightZone::Build(const RayCaster& caster, const FlightRegi
     const double cells = std::max(1.0, std::ceil(extent[a] / res));
     if (cells > 2e9) {
       return InvalidArgumentError(fmt::format(
-          "FlightZone: {} cells along axis {}; raise FlightZoneOptions::resolution_m = {}", cells,
-          a, res));
+          "FlightZone: the zone is {:.4g} m along {} ({}), {:.4g} cells; raise "
+          "FlightZoneOptions::resolution_m = {} or shrink it",
+          extent[a], a == 2 ? "z" : (a == 0 ? "x" : "y"),
+          a == 2 ? "z_min_m to z_max_m" : "the ROI", cells, res));
     }
     dims[a] = static_cast<int>(cells);
   }

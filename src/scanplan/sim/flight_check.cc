@@ -20,14 +20,15 @@ struct Segment {
 }  // namespace
 
 Status FlightCheckOptions::Check() const {
-  if (!std::isfinite(drone_radius_m) || drone_radius_m < 0.0) {
-    return InvalidArgumentError(
-        fmt::format("FlightCheckOptions::drone_radius_m = {} must be finite and >= 0 (metres)",
-                    drone_radius_m));
-  }
-  if (!std::isfinite(margin_m) || margin_m < 0.0) {
+  // 100 m: far beyond any drone and any clearance, and a bound that keeps
+  // the check's distances and messages finite.
+  if (!(drone_radius_m >= 0.0 && drone_radius_m <= 100.0)) {
     return InvalidArgumentError(fmt::format(
-        "FlightCheckOptions::margin_m = {} must be finite and >= 0 (metres)", margin_m));
+        "FlightCheckOptions::drone_radius_m = {} must be in [0, 100] (metres)", drone_radius_m));
+  }
+  if (!(margin_m >= 0.0 && margin_m <= 100.0)) {
+    return InvalidArgumentError(
+        fmt::format("FlightCheckOptions::margin_m = {} must be in [0, 100] (metres)", margin_m));
   }
   return OkStatus();
 }

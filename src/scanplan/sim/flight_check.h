@@ -48,9 +48,9 @@ namespace scanplan {
 
 struct FlightCheckOptions {
   // Radius of the sphere that holds the drone with its propellers, metres,
-  // >= 0 and finite.
+  // in [0, 100].
   double drone_radius_m = 0.5;
-  // Safety margin on top of the radius, metres, >= 0 and finite. Every
+  // Safety margin on top of the radius, metres, in [0, 100]. Every
   // segment that comes closer than drone_radius_m + margin_m to the scene
   // is a violation.
   double margin_m = 0.5;

@@ -225,8 +225,9 @@ StatusOr<std::vector<std::string>> ReplaceFileSet(
   for (const std::string& name : removed) {
     fs::remove(folder / name, error);
     if (error) {
-      return FailedPreconditionError(fmt::format("{}: cannot remove this file of an earlier set: {}",
-                                                 (folder / name).string(), error.message()));
+      return FailedPreconditionError(
+          fmt::format("{}: cannot remove this file of an earlier set: {}", (folder / name).string(),
+                      error.message()));
     }
   }
   RETURN_IF_ERROR(SyncPath(folder, true));

@@ -36,7 +36,8 @@ class FileUtilTest : public ::testing::Test {
   }
   std::vector<std::string> Names() {
     std::vector<std::string> names;
-    for (const auto& e : fs::directory_iterator(dir_)) names.push_back(e.path().filename().string());
+    for (const auto& e : fs::directory_iterator(dir_))
+      names.push_back(e.path().filename().string());
     std::sort(names.begin(), names.end());
     return names;
   }
@@ -96,7 +97,8 @@ TEST_F(FileUtilTest, AFileSetReplacesTheWholeEarlierSet) {
   removed = ReplaceFileSet(dir_, four, is_flight);
   ASSERT_TRUE(removed.ok());
   EXPECT_THAT(*removed, ElementsAre("m-05.plan", "m-06.plan", "m-07.plan"));
-  EXPECT_THAT(Names(), ElementsAre("m-01.plan", "m-02.plan", "m-03.plan", "m-04.plan", "notes.txt"));
+  EXPECT_THAT(Names(),
+              ElementsAre("m-01.plan", "m-02.plan", "m-03.plan", "m-04.plan", "notes.txt"));
   EXPECT_EQ(Slurp(dir_ / "m-04.plan"), "four");
   // A set that cannot be written touches nothing: its second file's
   // temporary would be a folder.
@@ -107,8 +109,7 @@ TEST_F(FileUtilTest, AFileSetReplacesTheWholeEarlierSet) {
   EXPECT_TRUE(fs::exists(dir_ / "m-04.plan"));
   EXPECT_FALSE(fs::exists(dir_ / ("m-01.tmp-" + std::to_string(::getpid()) + ".plan")));
   fs::remove(dir_ / ("m-02.tmp-" + std::to_string(::getpid()) + ".plan"));
-  const Status twice =
-      ReplaceFileSet(dir_, {{"x.plan", "a"}, {"x.plan", "b"}}, is_flight).status();
+  const Status twice = ReplaceFileSet(dir_, {{"x.plan", "a"}, {"x.plan", "b"}}, is_flight).status();
   EXPECT_THAT(twice.message(), HasSubstr("two files of the set are named 'x.plan'"));
   EXPECT_EQ(ReplaceFileSet(dir_, {{"a/b", "a"}}, is_flight).status().code(),
             StatusCode::kInvalidArgument);

@@ -18,9 +18,9 @@ namespace fs = std::filesystem;
 using ::testing::HasSubstr;
 
 fs::path TestDir() {
-  const fs::path dir = fs::temp_directory_path() /
-                       ("scanplan_folder_lock_" + std::to_string(::getpid()) + "_" +
-                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
+  const fs::path dir =
+      fs::temp_directory_path() / ("scanplan_folder_lock_" + std::to_string(::getpid()) + "_" +
+                                   ::testing::UnitTest::GetInstance()->current_test_info()->name());
   fs::remove_all(dir);
   return dir;
 }
@@ -68,9 +68,8 @@ TEST(FolderLockTest, AnOrphanOfAKilledRunKeepsTheFolderLocked) {
 
   const Status refused = FolderLock::Acquire(dir).status();
   EXPECT_EQ(refused.code(), StatusCode::kFailedPrecondition);
-  EXPECT_THAT(refused.message(),
-              HasSubstr("a program started by a scanplan that was killed (pid " +
-                        std::to_string(run) + ") still works in this folder"));
+  EXPECT_THAT(refused.message(), HasSubstr("a program started by a scanplan that was killed (pid " +
+                                           std::to_string(run) + ") still works in this folder"));
   ::kill(orphan, SIGKILL);
   // The orphan was re-parented: wait until its descriptor (and lock) is gone.
   StatusOr<FolderLock> after = FolderLock::Acquire(dir);
