@@ -69,11 +69,16 @@ function(scanplan_test NAME)
   # Every test has a time limit, so one hang cannot spend CI's budget:
   # 20 minutes (a sanitizer build runs several times slower), 40 for the
   # "slow" ones that run COLMAP.
+  # COST: CTest starts the costliest first, so the minutes-long COLMAP
+  # tests overlap the many short ones instead of running last, alone (on a
+  # fresh clone there is no timing history to order by).
   set(timeout 1200)
+  set(cost 1)
   if("slow" IN_LIST ARG_LABELS)
     set(timeout 2400)
+    set(cost 1000)
   endif()
-  set(properties ENVIRONMENT "OMP_NUM_THREADS=2" TIMEOUT ${timeout})
+  set(properties ENVIRONMENT "OMP_NUM_THREADS=2" TIMEOUT ${timeout} COST ${cost})
   if(ARG_LABELS)
     list(APPEND properties LABELS "${ARG_LABELS}")
   endif()

@@ -1,14 +1,29 @@
 #!/usr/bin/env bash
 # Installs the dependencies, builds, and runs every test.
 #   scripts/test.sh             Release build, all tests (CTest)
-#   scripts/test.sh --sanitize  the unit and CLI tests under ASan+UBSan (not the
-#                               "slow" ones that run COLMAP for minutes: the
-#                               Release run has them; under the sanitizers they
-#                               take 3-20 minutes each)
+#   scripts/test.sh --sanitize  clang ASan+UBSan build: the unit and CLI tests
+#                               (not the "slow" ones that run COLMAP for
+#                               minutes: the Release run has them; under the
+#                               sanitizers they take 3-20 minutes each)
+# With CI=true a test that was skipped or not run fails the run, and so does
+# a missing COLMAP, ../shared/data or chromium, each named: a green CI means
+# every test ran.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
 ./scripts/install_deps.sh
+if [ "${CI:-}" = true ]; then
+  shared=${SCANPLAN_SHARED_DATA_DIR:-../shared/data}
+  missing=()
+  command -v "${SCANPLAN_COLMAP:-colmap}" >/dev/null 2>&1 || missing+=("COLMAP (${SCANPLAN_COLMAP:-colmap} is not on PATH)")
+  [ -d "$shared" ] || missing+=("the real test data ($shared is not a folder)")
+  command -v chromium >/dev/null 2>&1 || missing+=("chromium (the viewer page's test)")
+  if [ ${#missing[@]} -gt 0 ]; then
+    printf 'test.sh: CI=true needs every test to run, but this machine lacks:\n' >&2
+    printf '  - %s\n' "${missing[@]}" >&2
+    exit 1
+  fi
+fi
 build_dir=build
 if [ "${1:-}" = "--sanitize" ]; then
   build_dir=build-asan
@@ -21,4 +36,11 @@ else
 fi
 labels=()
 if [ "$build_dir" = build-asan ]; then labels=(-LE slow); fi
-ctest --test-dir "$build_dir" --output-on-failure -j "$(nproc)" "${labels[@]}"
+log=$build_dir/Testing/test.log
+mkdir -p "$build_dir/Testing"
+ctest --test-dir "$build_dir" --output-on-failure -j "$(nproc)" "${labels[@]}" | tee "$log"
+if [ "${CI:-}" = true ] && grep -Eq '\*\*\*Skipped|\*\*\*Not Run' "$log"; then
+  echo "test.sh: CI=true and some tests were skipped or not run:" >&2
+  grep -E '\*\*\*Skipped|\*\*\*Not Run' "$log" >&2
+  exit 1
+fi

@@ -162,7 +162,7 @@ TEST_F(CliEvalTest, CoverageInTheRoiFromWhereAFlightReaches) {
   const CliResult near = RunCli(base + " --reach-from=-11,0,0");
   EXPECT_EQ(near.exit_code, 1);
   EXPECT_THAT(near.err, HasSubstr("--reach-from"));
-  EXPECT_THAT(near.err, HasSubstr("closer than FlightZoneOptions::clearance_m"));
+  EXPECT_THAT(near.err, HasSubstr("closer than --clearance"));
 }
 
 TEST_F(CliEvalTest, CoverageBadInput) {
@@ -204,7 +204,7 @@ TEST_F(CliEvalTest, CoverageBadInput) {
     const CliResult r = RunCli("eval coverage --scene " + cube.string() + " --cameras " +
                                model.string() + " --gsd 0.01 --max-incidence 95");
     EXPECT_EQ(r.exit_code, 1);
-    EXPECT_THAT(r.err, HasSubstr("CoverageOptions::max_incidence_deg = 95"));
+    EXPECT_THAT(r.err, HasSubstr("--max-incidence = 95"));
   }
   // Usage errors: no subcommand, a required option missing.
   EXPECT_EQ(RunCli("eval").exit_code, 2);

@@ -132,6 +132,34 @@ TEST_F(CliExportTest, AllSixFormatsOfACastleMissionReadByThirdPartyParsers) {
       ++shots;
     EXPECT_EQ(shots, photos[f]) << f;
   }
+  // Both read by node-mavlink: every item a MAV_CMD in a known MAV_FRAME, sent
+  // through MISSION_ITEM_INT and back unchanged; the photo and return commands
+  // counted by their MAVLink names.
+  std::string mavlink_files;
+  for (size_t f = 0; f < flights; ++f) {
+    mavlink_files +=
+        " " + flight_file("castle", f, ".plan") + " " + flight_file("castle", f, ".waypoints");
+  }
+  const CliResult mavlink =
+      RunShell("node " + (kReaders / "read_exports.mjs").string() + mavlink_files);
+  ASSERT_EQ(mavlink.exit_code, 0) << mavlink.out;
+  std::vector<ordered_json> items;
+  for (size_t start = 0, end; (end = mavlink.out.find('\n', start)) != std::string::npos;
+       start = end + 1) {
+    items.push_back(ordered_json::parse(mavlink.out.substr(start, end - start)));
+  }
+  ASSERT_EQ(items.size(), 2 * flights) << mavlink.out;
+  for (size_t f = 0; f < flights; ++f) {
+    const ordered_json& px4 = items[2 * f];
+    const ordered_json& ardupilot = items[2 * f + 1];
+    EXPECT_EQ(px4["commands"]["IMAGE_START_CAPTURE"], photos[f]) << px4.dump();
+    EXPECT_EQ(ardupilot["commands"]["DO_DIGICAM_CONTROL"], photos[f]) << ardupilot.dump();
+    for (const ordered_json* read : {&px4, &ardupilot}) {
+      EXPECT_EQ((*read)["commands"]["NAV_TAKEOFF"], 1) << read->dump();
+      EXPECT_EQ((*read)["commands"]["NAV_RETURN_TO_LAUNCH"], 1) << read->dump();
+      EXPECT_GE((*read)["commands"]["NAV_WAYPOINT"].get<size_t>(), waypoints[f]) << read->dump();
+    }
+  }
 
   // KML: xmllint, ogrinfo (a layer per flight folder: its path and photos;
   // the document's layer: the take-off), togeojson.
@@ -293,12 +321,24 @@ TEST_F(CliExportInputTest, BadInputExitsOneWithAClearMessage) {
                                 " --origin 47,8,400 --format plan --out " + Path("y.plan"));
   EXPECT_EQ(huge.exit_code, 1) << huge.err;
   EXPECT_THAT(huge.err, HasSubstr("huge.json"));
-  // And the same mission with an origin exports.
+  // And the same mission with an origin exports. Over an earlier export of
+  // three flights: its flight files go (a pilot could fly a stale one), a
+  // file of another name stays.
+  for (const char* stale : {"x-01.plan", "x-02.plan", "x-03.plan", "x-2.plan", "y-01.plan"}) {
+    std::ofstream(Path(stale)) << "{}";
+  }
   const CliResult good =
       RunCli("export" + mission + " --origin 47,8,400 --format plan --out " + Path("x.plan"));
   EXPECT_EQ(good.exit_code, 0) << good.err;
   EXPECT_THAT(good.out, HasSubstr("1 flight(s), 1 waypoints, 1 photos -> 1 plan file(s)"));
+  EXPECT_THAT(good.out,
+              HasSubstr("removed " + Path("x-03.plan") + " (a file of an earlier export"));
   EXPECT_TRUE(fs::exists(Path("x.plan")));
+  for (const char* gone : {"x-01.plan", "x-02.plan", "x-03.plan"}) {
+    EXPECT_FALSE(fs::exists(Path(gone))) << gone;
+  }
+  EXPECT_TRUE(fs::exists(Path("x-2.plan")));
+  EXPECT_TRUE(fs::exists(Path("y-01.plan")));
 }
 
 }  // namespace

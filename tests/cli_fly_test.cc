@@ -204,7 +204,7 @@ TEST_F(CliFlyTest, BadInputs) {
   const fs::path mission = WriteSafeMission();
   const CliResult radius = RunCli(Fly(mission, "--drone-radius -1"));
   EXPECT_EQ(radius.exit_code, 1);
-  EXPECT_THAT(radius.err, HasSubstr("FlightCheckOptions::drone_radius_m = -1"));
+  EXPECT_THAT(radius.err, HasSubstr("--drone-radius = -1"));
 
   const CliResult missing_scene =
       RunCli("fly --scene " + (dir_ / "nothing.obj").string() + " --mission " + mission.string() +

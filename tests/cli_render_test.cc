@@ -133,7 +133,7 @@ TEST_F(CliRenderTest, BadInputNamesTheProblem) {
   CliResult close = RunCli(fmt::format("render --scene {} --cameras {} --out {} --min-clearance 5",
                                        cube.string(), good.string(), out.string()));
   EXPECT_EQ(close.exit_code, 1);
-  EXPECT_THAT(close.err, HasSubstr("min_clearance_m = 5"));
+  EXPECT_THAT(close.err, HasSubstr("closer than --min-clearance = 5"));
 
   EXPECT_EQ(RunCli(fmt::format("render --scene {} --cameras {} --out {} --samples 0", cube.string(),
                                good.string(), out.string()))

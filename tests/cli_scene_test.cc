@@ -50,7 +50,7 @@ TEST_F(CliSceneTest, BadInput) {
   EXPECT_THAT(part.err, HasSubstr("'tower_ne' does not exist; parts are: ground, house_a"));
   const CliResult texel = RunCli("scene --kind block --texel 0 --out " + (dir_ / "x.obj").string());
   EXPECT_EQ(texel.exit_code, 1);
-  EXPECT_THAT(texel.err, HasSubstr("texel_size_m = 0"));
+  EXPECT_THAT(texel.err, HasSubstr("--texel = 0"));
 }
 
 TEST_F(CliSceneTest, BlockReadsBackWithInfo) {

@@ -7,6 +7,8 @@
 #include <filesystem>
 #include <fstream>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "cli_runner.h"
 #include "scanplan/io/mission.h"
@@ -123,19 +125,15 @@ TEST_F(CliSurveyTest, BadInputExitsWithOneAndSaysWhy) {
       {" --roi '0,0;10,0;3,x' --altitude 20" + cam, "--roi: vertex 2 '3,x' is not two numbers"},
       {" --roi rect:0,0,0,10 --altitude 20" + cam, "is an empty rectangle"},
       {" --roi @" + (dir_ / "missing.txt").string() + " --altitude 20" + cam, "no such file"},
-      {roi + " --altitude 20 --front-overlap 0" + cam,
-       "SurveyOptions::front_overlap = 0 must be in (0, 1)"},
-      {roi + " --altitude 20 --front-overlap 1" + cam,
-       "SurveyOptions::front_overlap = 1 must be in (0, 1)"},
-      {roi + " --altitude 20 --front-overlap 1.2" + cam,
-       "SurveyOptions::front_overlap = 1.2 must be in (0, 1)"},
-      {roi + " --altitude 20 --side-overlap 1.2" + cam,
-       "SurveyOptions::side_overlap = 1.2 must be in (0, 1)"},
-      {roi + " --gsd 0" + cam, "SurveyOptions::gsd_m_per_px = 0 must be > 0"},
-      {roi + " --gsd=-0.01" + cam, "SurveyOptions::gsd_m_per_px = -0.01 must be > 0"},
-      {roi + " --altitude 0" + cam, "SurveyOptions::altitude_m = 0 must be > 0"},
-      {roi + " --altitude=-5" + cam, "SurveyOptions::altitude_m = -5 must be > 0"},
-      {roi + " --altitude 20 --gsd 0.02" + cam, "exactly one of altitude_m and gsd_m_per_px"},
+      {roi + " --altitude 20 --front-overlap 0" + cam, "--front-overlap = 0 must be in (0, 1)"},
+      {roi + " --altitude 20 --front-overlap 1" + cam, "--front-overlap = 1 must be in (0, 1)"},
+      {roi + " --altitude 20 --front-overlap 1.2" + cam, "--front-overlap = 1.2 must be in (0, 1)"},
+      {roi + " --altitude 20 --side-overlap 1.2" + cam, "--side-overlap = 1.2 must be in (0, 1)"},
+      {roi + " --gsd 0" + cam, "--gsd = 0 must be > 0"},
+      {roi + " --gsd=-0.01" + cam, "--gsd = -0.01 must be > 0"},
+      {roi + " --altitude 0" + cam, "--altitude = 0 must be > 0"},
+      {roi + " --altitude=-5" + cam, "--altitude = -5 must be > 0"},
+      {roi + " --altitude 20 --gsd 0.02" + cam, "exactly one of --altitude and --gsd"},
       {roi + cam, "but neither is"},
       {roi + " --gsd 0.001" + cam, "needs an altitude of 1.000 m with this camera"},
       {roi + " --altitude 20 --camera PINHOLE,640,480,500", "PINHOLE needs W,H and 4 parameters"},
@@ -165,6 +163,19 @@ TEST_F(CliSurveyTest, BadInputExitsWithOneAndSaysWhy) {
   const CliResult bad_json = RunCli("survey --roi @" + hole.string() + " --altitude 20" + cam);
   EXPECT_EQ(bad_json.exit_code, 1);
   EXPECT_THAT(bad_json.err, HasSubstr("holes are not supported"));
+  // Found by fuzz_cli_values: a Polygon (or FeatureCollection) without its
+  // member was undefined behaviour (nlohmann's const operator[]), an abort
+  // under the sanitizers; now named.
+  for (const auto& [content, message] : std::vector<std::pair<std::string, std::string>>{
+           {R"({"type":"Polygon","coordinatWes":[[[0,0],[41,0],[40,30],[0,0]]]})",
+            "(top level).coordinates must be an array of rings"},
+           {R"({"type":"FeatureCollection"})", "features must hold exactly one Feature"},
+           {R"({"type":"Feature","geometry":null})", "has type '', not Polygon"}}) {
+    const CliResult missing =
+        RunCli("survey --roi @" + Write("m.geojson", content).string() + " --altitude 20" + cam);
+    EXPECT_EQ(missing.exit_code, 1) << content;
+    EXPECT_THAT(missing.err, HasSubstr(message)) << content;
+  }
 }
 
 TEST_F(CliSurveyTest, UsageErrorsExitWithTwo) {

@@ -81,7 +81,7 @@ class CliViewTest : public ::testing::Test {
     ScanOptions scan;
     scan.scene = scene;
     scan.roi = Polygon2d::Rectangle(-20, -20, 20, 20);
-    scan.camera = Camera(CameraModelId::kPinhole, 320, 240, {277.1, 277.1, 160, 120});
+    scan.camera = Camera{CameraModelId::kPinhole, 320, 240, {277.1, 277.1, 160, 120}};
     scan.target_gsd_m_per_px = 0.06;
     scan.coverage_spacing_m = 0.5;
     std::ofstream(work / "scan.json") << ScanOptionsToJson(scan).dump(2);

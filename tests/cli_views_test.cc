@@ -107,7 +107,7 @@ TEST_F(CliViewsTest, BadInputIsNamed) {
   EXPECT_THAT(gsd.err, HasSubstr("--gsd"));
   const CliResult epsilon = RunCli(Views(GridBox(2, 1), "--epsilon 0"));
   EXPECT_EQ(epsilon.exit_code, 1);
-  EXPECT_THAT(epsilon.err, HasSubstr("DbscanOptions::epsilon_m = 0"));
+  EXPECT_THAT(epsilon.err, HasSubstr("--epsilon = 0"));
   const CliResult no_camera =
       RunCli("views --mesh x.ply --gsd 0.01 --out " + (dir_ / "v.json").string());
   EXPECT_EQ(no_camera.exit_code, 1);
@@ -172,7 +172,7 @@ TEST_F(CliViewsTest, DistanceFactorsPlaceTheCandidateRings) {
   const CliResult too_far =
       RunCli(Views(GridBox(20, 1), "--distance-factors 1,1.6 --gsd-tolerance 1.5"));
   EXPECT_EQ(too_far.exit_code, 1);
-  EXPECT_THAT(too_far.err, HasSubstr("distance_factors holds 1.6"));
+  EXPECT_THAT(too_far.err, HasSubstr("--distance-factors holds 1.6"));
 }
 
 TEST_F(CliViewsTest, CoarsenedHeadScan) {

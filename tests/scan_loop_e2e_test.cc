@@ -1,8 +1,9 @@
 // The scan loop end to end on the bundled block scene, small enough for CI
 // (320 x 240 photos, 512 features, a 6 cm target GSD, one iteration after
-// the survey: about 2.5 minutes a run on 2 cores): the loop's figures, its
-// report, and a run killed after a step and resumed giving the same files
-// as an uninterrupted one.
+// the survey): the loop's figures, its report, every flight keeping the
+// clearance, a run killed after a step and resumed giving the same files as
+// an uninterrupted one, and the QGroundControl-like baseline over the
+// finished folder.
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -46,7 +47,7 @@ class ScanLoopE2eTest : public ::testing::Test {
     options_->scene = *dir_ / "block.obj";
     options_->roi.vertices = scene->info.roi_polygon_xy;
     options_->home = scene->info.home;
-    options_->camera = Camera(CameraModelId::kPinhole, 320, 240, {277.1, 277.1, 160, 120});
+    options_->camera = Camera{CameraModelId::kPinhole, 320, 240, {277.1, 277.1, 160, 120}};
     options_->survey.altitude_m = 28.0;
     options_->survey.front_overlap = 0.75;
     options_->survey.side_overlap = 0.6;
@@ -214,7 +215,7 @@ TEST_F(ScanLoopE2eTest, ImprovesCoverageSafelyAndResumesToTheSameFiles) {
   EXPECT_LE(qgc.new_photos, first.new_photos);
   EXPECT_EQ(qgc.total_photos, survey.total_photos + qgc.new_photos);
   EXPECT_GE(qgc.covered_area_m2, survey.covered_area_m2);
-  EXPECT_GE(qgc.min_clearance_m, 0.0);
+  EXPECT_GE(qgc.min_clearance_m, 1.0) << "the baseline is flown with the same 1 m clearance";
   EXPECT_THAT(Slurp(whole / "report.md"),
               ::testing::AllOf(::testing::HasSubstr("| QGroundControl-like |"),
                                ::testing::HasSubstr("| not reconstructed | – | – |"),

@@ -103,6 +103,16 @@ StatusOr<Polygon2d> RoiFromText(std::string_view text, std::string_view option,
   return FinishRoi(std::move(roi), option, file + ": ");
 }
 
+// j[key], or null when j is not an object or lacks the key: nlohmann's
+// const operator[] on a missing key is undefined behaviour (the fuzzer found
+// a Polygon without "coordinates").
+const nlohmann::json& Member(const nlohmann::json& j, const char* key) {
+  static const nlohmann::json kNull;
+  if (!j.is_object()) return kNull;
+  const auto it = j.find(key);
+  return it == j.end() ? kNull : *it;
+}
+
 StatusOr<Polygon2d> RoiFromGeoJson(std::string_view text, std::string_view option,
                                    const std::string& file) {
   nlohmann::json json;
@@ -119,12 +129,11 @@ StatusOr<Polygon2d> RoiFromGeoJson(std::string_view text, std::string_view optio
   const nlohmann::json* geometry = &json;
   std::string path = "(top level)";
   auto type_of = [](const nlohmann::json& j) {
-    return j.is_object() && j.contains("type") && j["type"].is_string()
-               ? j["type"].get<std::string>()
-               : std::string();
+    const nlohmann::json& type = Member(j, "type");
+    return type.is_string() ? type.get<std::string>() : std::string();
   };
   if (type_of(*geometry) == "FeatureCollection") {
-    const nlohmann::json& features = (*geometry)["features"];
+    const nlohmann::json& features = Member(*geometry, "features");
     if (!features.is_array() || features.size() != 1) {
       return fail("features", "must hold exactly one Feature");
     }
@@ -133,13 +142,13 @@ StatusOr<Polygon2d> RoiFromGeoJson(std::string_view text, std::string_view optio
   }
   if (type_of(*geometry) == "Feature") {
     if (!geometry->contains("geometry")) return fail(path, "has no geometry");
-    geometry = &(*geometry)["geometry"];
+    geometry = &Member(*geometry, "geometry");
     path += ".geometry";
   }
   if (type_of(*geometry) != "Polygon") {
     return fail(path, fmt::format("has type '{}', not Polygon", type_of(*geometry)));
   }
-  const nlohmann::json& rings = (*geometry)["coordinates"];
+  const nlohmann::json& rings = Member(*geometry, "coordinates");
   if (!rings.is_array() || rings.empty() || !rings[0].is_array()) {
     return fail(path + ".coordinates", "must be an array of rings");
   }

@@ -7,6 +7,7 @@
 
 #include <cstdio>
 #include <memory>
+#include <optional>
 #include <string>
 
 #include "cli_parse.h"
@@ -109,11 +110,16 @@ Status Run(const ReconArgs& args) {
       .out_dir = args.out,
       .truth_model = args.truth.empty() && !args.gps_exif && args.sfm ? args.poses : args.truth,
       .truth_mesh = args.truth_mesh};
-  // One run per database, and none while an orphaned COLMAP of a killed run still writes it.
+  // One run per database, and none while an orphaned COLMAP of a killed run
+  // still writes it. A folder that does not exist yet has no such run (and
+  // bad input must leave none behind).
   const std::filesystem::path database_folder =
       args.database.empty() ? std::filesystem::path(args.out)
                             : std::filesystem::absolute(args.database).parent_path();
-  ASSIGN_OR_RETURN(const FolderLock lock, FolderLock::Acquire(database_folder));
+  std::optional<FolderLock> lock;
+  if (std::filesystem::is_directory(database_folder)) {
+    ASSIGN_OR_RETURN(lock, FolderLock::Acquire(database_folder));
+  }
   ProgressBar bar;
   ASSIGN_OR_RETURN(const ReconResult result, Reconstruct(input, options, bar.AsCallback()));
   std::printf("%s\n", Summary(result.report).c_str());

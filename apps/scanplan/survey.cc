@@ -21,23 +21,22 @@ namespace {
 
 FlagNames SurveyFlagNames() {
   // What the library's messages call this command's flags (flag_names.h).
-  return {{"front_overlap", "--front-overlap"},
-          {"side_overlap", "--side-overlap"},
-          {"ground_height_m", "--ground-height"},
-          {"margin_footprints", "--margin"},
-          {"max_altitude_m", "--max-altitude"},
-          {"min_altitude_m", "--min-altitude"},
-          {"max_photos", "--max-photos"},
-          {"oblique_pitch_deg", "--oblique-pitch"},
-          {"orbit_pitch_deg", "--orbit-pitch"},
-          {"orbit_radius_m", "--orbit-radius"},
-          {"speed_mps", "--speed"},
-          {"sweep_heading_deg", "--sweep-heading"},
-          {"altitude_m", "--altitude"},
-          {"gsd_m_per_px", "--gsd"},
-          {"home", "--home"},
-          {"camera", "--camera"},
-          {"roi", "--roi"}};
+  return {
+      {"front_overlap", "--front-overlap"},
+      {"side_overlap", "--side-overlap"},
+      {"ground_height_m", "--ground-height"},
+      {"margin_footprints", "--margin"},
+      {"max_altitude_m", "--max-altitude"},
+      {"min_altitude_m", "--min-altitude"},
+      {"max_photos", "--max-photos"},
+      {"oblique_pitch_deg", "--oblique-pitch"},
+      {"orbit_pitch_deg", "--orbit-pitch"},
+      {"orbit_radius_m", "--orbit-radius"},
+      {"speed_mps", "--speed"},
+      {"sweep_heading_deg", "--sweep-heading"},
+      {"altitude_m", "--altitude"},
+      {"gsd_m_per_px", "--gsd"},
+  };
 }
 
 }  // namespace

@@ -16,8 +16,8 @@
 #include <vector>
 
 #include "scanplan/geometry/geodesy.h"
-#include "scanplan/util/file_util.h"
 #include "scanplan/io/zip_archive.h"
+#include "scanplan/util/file_util.h"
 
 namespace scanplan {
 namespace {
@@ -674,6 +674,40 @@ TEST(ExportDeterminismTest, SameMissionSameBytes) {
     ASSERT_EQ(a.files.size(), b.files.size());
     for (size_t i = 0; i < a.files.size(); ++i) {
       EXPECT_EQ(a.files[i].bytes, b.files[i].bytes) << a.files[i].name;
+    }
+  }
+}
+
+}  // namespace
+}  // namespace scanplan
+
+namespace scanplan {
+namespace {
+
+// What an export over an earlier one removes: every name ExportMission gives
+// for that stem and format, and nothing else.
+TEST(ExportFileNameTest, MatchesEveryFlightAndPartOfTheStemOnly) {
+  EXPECT_TRUE(IsExportFileName("castle.plan", "castle", ExportFormat::kPlan));
+  EXPECT_TRUE(IsExportFileName("castle-07.plan", "castle", ExportFormat::kPlan));
+  EXPECT_TRUE(IsExportFileName("castle-123.plan", "castle", ExportFormat::kPlan));
+  EXPECT_FALSE(IsExportFileName("castle-7.plan", "castle", ExportFormat::kPlan));  // not ours
+  EXPECT_FALSE(IsExportFileName("castle-07.kml", "castle", ExportFormat::kPlan));
+  EXPECT_FALSE(IsExportFileName("castles-07.plan", "castle", ExportFormat::kPlan));
+  EXPECT_FALSE(IsExportFileName("castle-07-part1.plan", "castle", ExportFormat::kPlan));
+  EXPECT_TRUE(IsExportFileName("castle-03-part2.csv", "castle", ExportFormat::kLitchi));
+  EXPECT_TRUE(IsExportFileName("castle-part2.csv", "castle", ExportFormat::kLitchi));
+  EXPECT_TRUE(IsExportFileName("castle-02.kmz", "castle", ExportFormat::kWpml));
+  EXPECT_FALSE(IsExportFileName("castle-02.tmp-1234.kmz", "castle", ExportFormat::kWpml));
+  // Each name ExportMission gives is one.
+  Mission mission = DemoMission();
+  mission.flights.push_back(mission.flights[0]);  // two flights: one file each
+  for (const ExportFormat format :
+       {ExportFormat::kPlan, ExportFormat::kWaypoints, ExportFormat::kKml, ExportFormat::kGeoJson,
+        ExportFormat::kLitchi, ExportFormat::kWpml}) {
+    StatusOr<ExportResult> result = ExportMission(mission, "m", Options(format));
+    ASSERT_TRUE(result.ok()) << result.status().ToString();
+    for (const ExportedFile& file : result->files) {
+      EXPECT_TRUE(IsExportFileName(file.name, "m", format)) << file.name;
     }
   }
 }

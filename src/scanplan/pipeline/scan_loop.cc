@@ -10,13 +10,13 @@
 
 #include "scanplan/geometry/polygon.h"
 #include "scanplan/geometry/raycaster.h"
-#include "scanplan/util/folder_lock.h"
-#include "scanplan/util/file_util.h"
+#include "scanplan/io/json_fields.h"
 #include "scanplan/io/mesh_io.h"
 #include "scanplan/pipeline/scan_compare.h"
 #include "scanplan/pipeline/scan_report.h"
 #include "scanplan/sim/renderer.h"
-#include "scanplan/io/json_fields.h"
+#include "scanplan/util/file_util.h"
+#include "scanplan/util/folder_lock.h"
 
 namespace scanplan {
 namespace {
@@ -173,14 +173,14 @@ Status RunScanLoop(ScanSteps& steps) {
 
 StatusOr<ScanResult> RunScan(const ScanOptions& options, const fs::path& work) {
   RETURN_IF_ERROR(options.Check());
-  // One run per folder, and none while an orphaned COLMAP of a killed run
-  // still writes its database.
-  ASSIGN_OR_RETURN(const FolderLock lock, FolderLock::Acquire(work));
   ASSIGN_OR_RETURN(TriangleMesh scene_mesh, ReadMesh(options.scene));
   ASSIGN_OR_RETURN(const std::unique_ptr<Renderer> renderer,
                    Renderer::Create(std::move(scene_mesh), RenderOptions{}));
   RETURN_IF_ERROR(
       CheckSceneSetup(options, renderer->scene(), renderer->ray_caster(), options.SurveyHeightM()));
+  // One run per folder, and none while an orphaned COLMAP of a killed run
+  // still writes its database (the lock is the first thing written).
+  ASSIGN_OR_RETURN(const FolderLock lock, FolderLock::Acquire(work));
   RETURN_IF_ERROR(PrepareScanFolder(options, work));
   ASSIGN_OR_RETURN(const std::unique_ptr<ScanCoverage> coverage,
                    ScanCoverage::Build(options, renderer->scene(), renderer->ray_caster()));
