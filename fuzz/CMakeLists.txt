@@ -22,3 +22,14 @@ foreach(source IN LISTS fuzz_sources)
   list(APPEND SCANPLAN_FUZZ_TARGETS ${name})
 endforeach()
 add_custom_target(fuzzers DEPENDS ${SCANPLAN_FUZZ_TARGETS})
+
+# Every input that once failed a harness (fuzz/regressions/TARGET/) is run
+# again by it in the sanitizer tests: the fix must hold.
+foreach(name IN LISTS SCANPLAN_FUZZ_TARGETS)
+  string(REGEX REPLACE "^fuzz_" "" target ${name})
+  set(regressions "${CMAKE_CURRENT_SOURCE_DIR}/regressions/${target}")
+  if(EXISTS "${regressions}")
+    add_test(NAME ${name}_regressions COMMAND ${name} -runs=0 "${regressions}")
+    set_tests_properties(${name}_regressions PROPERTIES TIMEOUT 300 LABELS fuzz)
+  endif()
+endforeach()

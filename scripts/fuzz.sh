@@ -89,6 +89,8 @@ run_one() {
 }
 export -f run_one
 export out seconds
+# Leaks inside third-party code, each with its reason (the tests' list).
+export LSAN_OPTIONS="suppressions=$PWD/scripts/lsan_suppressions.txt:print_suppressions=0"
 start=$(date +%s)
 status=0
 printf '%s\n' "${targets[@]}" | xargs -P "$(nproc)" -I{} bash -c 'run_one {}' || status=1

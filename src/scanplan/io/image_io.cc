@@ -28,15 +28,74 @@
 namespace scanplan {
 namespace fs = std::filesystem;
 
+namespace {
+
+// The largest image decoded: 200 million pixels (a 150 MP sensor has 151
+// million), so a 30-byte header cannot ask for gigabytes.
+constexpr int64_t kMaxImagePixels = 200'000'000;
+
+// stb_image 2.27 (Debian 12) does not check that a JPEG Huffman table (DHT)
+// declares at most 256 codes and writes past its 257-entry table when one
+// declares more (fuzz_exif found it; 2.28 checks). Every DHT segment of a
+// JPEG is checked here before stb sees the file: the markers up to the first
+// scan for `header_only` (what stbi_info reads), else the whole file,
+// scanning the entropy-coded data for the markers between progressive scans.
+Status CheckJpegHuffmanTables(const uint8_t* data, size_t size, std::string_view name,
+                              bool header_only) {
+  if (size < 4 || data[0] != 0xFF || data[1] != 0xD8) return OkStatus();  // not a JPEG
+  size_t at = 2;
+  while (at + 1 < size) {
+    if (data[at] != 0xFF) {  // entropy-coded data: find the next marker
+      ++at;
+      continue;
+    }
+    const uint8_t marker = data[at + 1];
+    if (marker == 0xFF) {  // fill byte
+      ++at;
+      continue;
+    }
+    at += 2;
+    if (marker == 0x00 || marker == 0x01 || (marker >= 0xD0 && marker <= 0xD8)) continue;
+    if (marker == 0xD9) break;  // end of image
+    if (at + 2 > size) break;
+    const size_t length = (size_t{data[at]} << 8) | data[at + 1];
+    if (length < 2 || at + length > size) break;  // truncated: stb reports it
+    if (marker == 0xC4) {
+      size_t t = at + 2;
+      const size_t end = at + length;
+      while (t + 17 <= end) {
+        size_t codes = 0;
+        for (int i = 1; i <= 16; ++i) codes += data[t + i];
+        if (codes > 256) {
+          return DataLossError(fmt::format(
+              "{}: a JPEG Huffman table (DHT) declares {} codes, more than 256: a corrupt file",
+              name, codes));
+        }
+        t += 17 + codes;
+      }
+    }
+    at += length;
+    if (marker == 0xDA && header_only) break;  // start of scan: stbi_info stops before
+  }
+  return OkStatus();
+}
+
+}  // namespace
+
 StatusOr<Image> DecodeImage(const uint8_t* data, size_t size, std::string_view name) {
   if (size == 0) return DataLossError(fmt::format("{}: is empty (0 bytes), not an image", name));
   if (size > static_cast<size_t>(std::numeric_limits<int>::max())) {
     return InvalidArgumentError(fmt::format("{}: {} bytes is too large to decode", name, size));
   }
+  RETURN_IF_ERROR(CheckJpegHuffmanTables(data, size, name, /*header_only=*/false));
   int width = 0, height = 0, channels = 0;
   const int length = static_cast<int>(size);
   if (!stbi_info_from_memory(data, length, &width, &height, &channels)) {
     return DataLossError(fmt::format("{}: cannot decode image: {}", name, stbi_failure_reason()));
+  }
+  if (int64_t{width} * height > kMaxImagePixels) {
+    return DataLossError(fmt::format("{}: {} x {} pixels is more than the {} million decoded", name,
+                                     width, height, kMaxImagePixels / 1'000'000));
   }
   // Grey+alpha has no Image layout of its own: widen it to RGBA.
   const int wanted = channels == 2 ? 4 : channels;
@@ -119,8 +178,18 @@ Status WriteImage(const Image& image, const fs::path& path, int jpeg_quality) {
 StatusOr<std::pair<int, int>> ReadImageSize(const fs::path& path) {
   RETURN_IF_ERROR(CheckRegularFile(path, "image"));
   const std::string name = path.string();
+  // The whole file: the header that stbi_info reads may be anywhere before
+  // the first scan (EXIF thumbnails run to hundreds of kilobytes).
+  ASSIGN_OR_RETURN(const std::vector<uint8_t> bytes, ReadFileBytes(path, "image"));
+  if (bytes.size() > static_cast<size_t>(std::numeric_limits<int>::max())) {
+    return InvalidArgumentError(fmt::format("{}: {} bytes is too large", name, bytes.size()));
+  }
+  RETURN_IF_ERROR(CheckJpegHuffmanTables(bytes.data(), bytes.size(), name, /*header_only=*/true));
   int width = 0, height = 0, channels = 0;
-  if (stbi_info(name.c_str(), &width, &height, &channels)) return std::make_pair(width, height);
+  if (stbi_info_from_memory(bytes.data(), static_cast<int>(bytes.size()), &width, &height,
+                            &channels)) {
+    return std::make_pair(width, height);
+  }
   const std::string stb_reason = stbi_failure_reason();
   // stb cannot parse TIFF (and a few others): Exiv2 knows their sizes.
   try {

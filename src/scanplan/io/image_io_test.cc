@@ -107,6 +107,35 @@ TEST_F(ImageIoTest, DecodeImageFromMemory) {
   EXPECT_EQ(DecodeImage(junk, 0, "x").status().code(), StatusCode::kDataLoss);
 }
 
+// fuzz_exif: stb_image 2.27 wrote past its Huffman table for a DHT of more
+// than 256 codes (UBSan: index 257 out of bounds); refused before stb reads
+// the file, whether decoded, sized, or in the middle of a real JPEG.
+TEST_F(ImageIoTest, AJpegHuffmanTableOfMoreThan256CodesIsRefused) {
+  // SOI, a DHT of class 0 table 0 with 10 codes of length 15 and 255 of 16, EOI.
+  const std::vector<uint8_t> bytes = {0xff, 0xd8, 0xff, 0xc4, 0x00, 0x13, 0x00, 0, 0,
+                                      0,    0,    0,    0,    0,    0,    0,    0, 0,
+                                      0,    0,    0,    0x0a, 0xff, 0xff, 0xd9};
+  const std::string dht(bytes.begin(), bytes.end());
+  ASSERT_EQ(dht.size(), 25u);
+  const auto* data = reinterpret_cast<const uint8_t*>(dht.data());
+  StatusOr<Image> decoded = DecodeImage(data, dht.size(), "hostile.jpg");
+  EXPECT_EQ(decoded.status().code(), StatusCode::kDataLoss);
+  EXPECT_THAT(
+      decoded.status().message(),
+      HasSubstr("hostile.jpg: a JPEG Huffman table (DHT) declares 265 codes, more than 256"));
+  std::ofstream(dir_ / "hostile.jpg", std::ios::binary) << dht;
+  EXPECT_THAT(ReadImageSize(dir_ / "hostile.jpg").status().message(), HasSubstr("265 codes"));
+  // The same table spliced into a good JPEG after its own tables.
+  ASSERT_TRUE(WriteImage(TestImage(3), dir_ / "good.jpg").ok());
+  std::ifstream in(dir_ / "good.jpg", std::ios::binary);
+  std::string good((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  ASSERT_TRUE(ReadImage(dir_ / "good.jpg").ok());
+  good.insert(2, dht.substr(2, 21));
+  StatusOr<Image> spliced =
+      DecodeImage(reinterpret_cast<const uint8_t*>(good.data()), good.size(), "spliced.jpg");
+  EXPECT_THAT(spliced.status().message(), HasSubstr("265 codes"));
+}
+
 TEST_F(ImageIoTest, MissingFileIsNotFound) {
   const fs::path path = dir_ / "nope.png";
   for (const Status& status : {ReadImage(path).status(), ReadImageSize(path).status()}) {
