@@ -89,6 +89,10 @@ run_one() {
 }
 export -f run_one
 export out seconds
+# The harnesses' files (fuzz_input.h) stay inside the build folder.
+export TMPDIR="$PWD/$out/tmp"
+rm -rf "$TMPDIR"
+mkdir -p "$TMPDIR"
 # Leaks inside third-party code, each with its reason (the tests' list).
 export LSAN_OPTIONS="suppressions=$PWD/scripts/lsan_suppressions.txt:print_suppressions=0"
 start=$(date +%s)

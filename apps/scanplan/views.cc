@@ -204,11 +204,17 @@ Status Run(const ViewsArgs& args) {
   for (const auto& [key, value] : result.plan.report.items()) report[key] = value;
   result.plan.report = std::move(report);
   const fs::path out = args.out;
-  RETURN_IF_ERROR(WriteViewPlan(result.plan, out));
+  // views.ply first: a failure leaves no views.json beside an old views.ply
+  // (or none), and a failing views.json takes the new views.ply with it.
   fs::path ply_path = out;
   ply_path.replace_extension(".ply");
   if (!result.inspection.positions.empty()) {
     RETURN_IF_ERROR(WritePly(result.inspection, ply_path));
+  }
+  if (Status status = WriteViewPlan(result.plan, out); !status.ok()) {
+    std::error_code ignored;
+    fs::remove(ply_path, ignored);
+    return status;
   }
 
   const auto& deficient = result.totals[static_cast<int>(SurfaceClass::kDeficient)];

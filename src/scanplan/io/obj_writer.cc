@@ -88,10 +88,19 @@ Status WriteObj(const TriangleMesh& mesh, const fs::path& obj_path,
           stem + "_" + FileSafe(material.name) + options.texture_extension;
     }
   }
+  // All files or none: a failure part-way removes what this call wrote.
+  std::vector<fs::path> written;
+  const auto undo = [&written](Status status) {
+    std::error_code ignored;
+    for (const fs::path& path : written) fs::remove(path, ignored);
+    return status;
+  };
   for (size_t t = 0; t < mesh.textures.size(); ++t) {
     if (texture_files[t].empty()) continue;  // no material uses it
-    RETURN_IF_ERROR(
-        WriteImageAtomically(mesh.textures[t], folder / texture_files[t], options.jpeg_quality));
+    const Status status =
+        WriteImageAtomically(mesh.textures[t], folder / texture_files[t], options.jpeg_quality);
+    if (!status.ok()) return undo(status);
+    written.push_back(folder / texture_files[t]);
   }
 
   const std::string mtl_file = stem + ".mtl";
@@ -103,7 +112,10 @@ Status WriteObj(const TriangleMesh& mesh, const fs::path& obj_path,
                        material.base_color.x(), material.base_color.y(), material.base_color.z());
     if (material.texture >= 0) mtl += fmt::format("map_Kd {}\n", texture_files[material.texture]);
   }
-  RETURN_IF_ERROR(WriteFileAtomically(folder / mtl_file, mtl));
+  if (Status status = WriteFileAtomically(folder / mtl_file, mtl); !status.ok()) {
+    return undo(status);
+  }
+  written.push_back(folder / mtl_file);
 
   std::string obj;
   obj.reserve(mesh.num_vertices() * 96 + mesh.num_triangles() * 48);
@@ -142,7 +154,8 @@ Status WriteObj(const TriangleMesh& mesh, const fs::path& obj_path,
       obj += "\n";
     }
   }
-  return WriteFileAtomically(obj_path, obj);
+  if (Status status = WriteFileAtomically(obj_path, obj); !status.ok()) return undo(status);
+  return OkStatus();
 }
 
 }  // namespace scanplan

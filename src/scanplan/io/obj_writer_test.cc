@@ -158,5 +158,18 @@ TEST_F(ObjWriterTest, BadInputs) {
   EXPECT_FALSE(fs::exists(dir_ / "m.obj"));
 }
 
+// A failed `scene` left some of its textures: the OBJ's files are all
+// written or none (here the OBJ itself cannot be: a folder has its name).
+TEST_F(ObjWriterTest, AFailureLeavesNoneOfItsFiles) {
+  fs::create_directories(dir_ / "out" / "m.obj" / "taken");
+  EXPECT_EQ(WriteObj(TwoMaterialMesh(), dir_ / "out" / "m.obj").code(),
+            StatusCode::kFailedPrecondition);
+  std::vector<std::string> left;
+  for (const auto& entry : fs::directory_iterator(dir_ / "out")) {
+    left.push_back(entry.path().filename().string());
+  }
+  EXPECT_EQ(left, std::vector<std::string>{"m.obj"}) << "only the folder that was there";
+}
+
 }  // namespace
 }  // namespace scanplan
