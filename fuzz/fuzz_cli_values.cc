@@ -3,22 +3,17 @@
 #include "cli_parse.h"
 #include "fuzz_input.h"
 
-extern "C" int LLVMFuzzerInitialize(int*, char***) {
-  scanplan::fuzz::QuietLogs();
-  return 0;
-}
+namespace scanplan::fuzz {
 
-extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
-  using namespace scanplan;
-  const std::string_view text = fuzz::AsText(data, size);
-  if (text.empty()) return 0;
+void FuzzOne(std::string_view text) {
+  if (text.empty()) return;
   const std::string_view value = text.substr(1);
   switch (static_cast<uint8_t>(text[0]) % 6) {
     case 0:
       (void)cli::ParseRoi(value, "--roi");
       break;
     case 1:
-      (void)cli::ParseRoi("@" + fuzz::WriteInput("roi.txt", value).string(), "--roi");
+      (void)cli::ParseRoi("@" + WriteInput("roi.txt", value).string(), "--roi");
       break;
     case 2:
       (void)cli::ParseCamera(value, "--camera");
@@ -33,5 +28,6 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
       (void)cli::ParseOriginAmsl(value, "--origin");
       break;
   }
-  return 0;
 }
+
+}  // namespace scanplan::fuzz

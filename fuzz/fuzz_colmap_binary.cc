@@ -3,21 +3,11 @@
 #include "fuzz_input.h"
 #include "scanplan/io/colmap_model.h"
 
-extern "C" int LLVMFuzzerInitialize(int*, char***) {
-  scanplan::fuzz::QuietLogs();
-  return 0;
+namespace scanplan::fuzz {
+
+void FuzzOne(std::string_view text) {
+  (void)ReadColmapModelBinary(
+      WriteParts(text, "model_bin", {"cameras.bin", "images.bin", "points3D.bin"}));
 }
 
-extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
-  using namespace scanplan;
-  const std::string_view text = fuzz::AsText(data, size);
-  const auto parts = fuzz::SplitParts(text, 3);
-  static constexpr const char* kNames[] = {"cameras.bin", "images.bin", "points3D.bin"};
-  std::filesystem::create_directories(fuzz::WorkDir() / "model_bin");
-  for (size_t i = 0; i < 3; ++i) {
-    fuzz::WriteInput(std::string("model_bin/") + kNames[i],
-                     i < parts.size() ? parts[i] : std::string_view());
-  }
-  (void)ReadColmapModelBinary(fuzz::WorkDir() / "model_bin");
-  return 0;
-}
+}  // namespace scanplan::fuzz

@@ -2,16 +2,12 @@
 #include "fuzz_input.h"
 #include "scanplan/recon/colmap_database.h"
 
-extern "C" int LLVMFuzzerInitialize(int*, char***) {
-  scanplan::fuzz::QuietLogs();
-  return 0;
-}
+namespace scanplan::fuzz {
 
-extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
-  using namespace scanplan;
-  const std::string_view text = fuzz::AsText(data, size);
-  const auto path = fuzz::WriteInput("database.db", text);
+void FuzzOne(std::string_view text) {
+  const auto path = WriteInput("database.db", text);
   (void)ReadColmapDatabase(path);
   (void)ReadColmapFeatures(path, {1, 2});
-  return 0;
 }
+
+}  // namespace scanplan::fuzz

@@ -45,6 +45,26 @@ std::vector<std::string_view> SplitParts(std::string_view text, size_t max_parts
   return parts;
 }
 
-void QuietLogs() { spdlog::set_level(spdlog::level::off); }
+std::filesystem::path WriteParts(std::string_view input, std::string_view folder,
+                                 const std::vector<std::string_view>& names) {
+  const std::vector<std::string_view> parts = SplitParts(input, names.size());
+  std::filesystem::create_directories(WorkDir() / folder);
+  for (size_t i = 0; i < names.size(); ++i) {
+    WriteInput((std::filesystem::path(folder) / names[i]).string(),
+               i < parts.size() ? parts[i] : std::string_view());
+  }
+  return WorkDir() / folder;
+}
 
 }  // namespace scanplan::fuzz
+
+// libFuzzer's entry points, once for every harness.
+extern "C" int LLVMFuzzerInitialize(int*, char***) {
+  spdlog::set_level(spdlog::level::off);  // the fuzzer's own output stays readable
+  return 0;
+}
+
+extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
+  scanplan::fuzz::FuzzOne({reinterpret_cast<const char*>(data), size});
+  return 0;
+}

@@ -2,15 +2,11 @@
 #include "fuzz_input.h"
 #include "scanplan/pipeline/scan_options.h"
 
-extern "C" int LLVMFuzzerInitialize(int*, char***) {
-  scanplan::fuzz::QuietLogs();
-  return 0;
+namespace scanplan::fuzz {
+
+void FuzzOne(std::string_view text) {
+  WriteInput("scan.json", text);
+  (void)ReadScanOptions(WorkDir());
 }
 
-extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
-  using namespace scanplan;
-  const std::string_view text = fuzz::AsText(data, size);
-  fuzz::WriteInput("scan.json", text);
-  (void)ReadScanOptions(fuzz::WorkDir());
-  return 0;
-}
+}  // namespace scanplan::fuzz

@@ -2,15 +2,11 @@
 #include "fuzz_input.h"
 #include "scanplan/tour/tsplib.h"
 
-extern "C" int LLVMFuzzerInitialize(int*, char***) {
-  scanplan::fuzz::QuietLogs();
-  return 0;
-}
+namespace scanplan::fuzz {
 
-extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
-  using namespace scanplan;
-  const std::string_view text = fuzz::AsText(data, size);
+void FuzzOne(std::string_view text) {
   (void)ParseTsplib(text, "fuzz.tsp");
   (void)ParseTsplibTour(text, "fuzz.tour");
-  return 0;
 }
+
+}  // namespace scanplan::fuzz

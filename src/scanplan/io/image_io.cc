@@ -59,21 +59,28 @@ Status CheckJpegHuffmanTables(const uint8_t* data, size_t size, std::string_view
     if (marker == 0xD9) break;  // end of image
     if (at + 2 > size) break;
     const size_t length = (size_t{data[at]} << 8) | data[at + 1];
-    if (length < 2 || at + length > size) break;  // truncated: stb reports it
+    if (length < 2) break;  // stb reports it
     if (marker == 0xC4) {
+      // As stb reads it: table after table while the segment's length is not
+      // used up, each table's 16 counts read even past the segment's end (and
+      // past the file's end as zeros), the table built before the length is
+      // checked.
       size_t t = at + 2;
-      const size_t end = at + length;
-      while (t + 17 <= end) {
+      long remaining = static_cast<long>(length) - 2;
+      while (remaining > 0) {
         size_t codes = 0;
-        for (int i = 1; i <= 16; ++i) codes += data[t + i];
+        for (size_t i = t + 1; i <= t + 16; ++i) codes += i < size ? data[i] : 0;
         if (codes > 256) {
           return DataLossError(fmt::format(
               "{}: a JPEG Huffman table (DHT) declares {} codes, more than 256: a corrupt file",
               name, codes));
         }
         t += 17 + codes;
+        remaining -= static_cast<long>(17 + codes);
       }
+      if (remaining != 0) break;  // stb stops here: "bad DHT header"
     }
+    if (at + length > size) break;  // truncated: stb reports it
     at += length;
     if (marker == 0xDA && header_only) break;  // start of scan: stbi_info stops before
   }

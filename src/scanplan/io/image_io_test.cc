@@ -134,6 +134,13 @@ TEST_F(ImageIoTest, AJpegHuffmanTableOfMoreThan256CodesIsRefused) {
   StatusOr<Image> spliced =
       DecodeImage(reinterpret_cast<const uint8_t*>(good.data()), good.size(), "spliced.jpg");
   EXPECT_THAT(spliced.status().message(), HasSubstr("265 codes"));
+  // A DHT cut off by the end of the file: stb reads its counts on past the
+  // end (here 10 + 255 and the end-of-image marker 0xff 0xd9 = 737) and
+  // overflowed all the same.
+  const std::vector<uint8_t> cut = {0xff, 0xd8, 0xff, 0xc4, 0x00, 0x13, 0x00, 0x00,
+                                    0x00, 0x00, 0x00, 0x0a, 0xff, 0xff, 0xd9};
+  EXPECT_THAT(DecodeImage(cut.data(), cut.size(), "cut.jpg").status().message(),
+              HasSubstr("cut.jpg: a JPEG Huffman table (DHT) declares 737 codes"));
 }
 
 TEST_F(ImageIoTest, MissingFileIsNotFound) {

@@ -924,8 +924,10 @@ std::vector<std::string> ObjMaterialLibraries(std::string_view obj_text) {
     if (!line.starts_with("mtllib")) continue;
     line.remove_prefix(6);
     if (!line.empty() && line.front() != ' ' && line.front() != '\t') continue;
-    while (!line.empty() && std::isspace(static_cast<unsigned char>(line.front()))) line.remove_prefix(1);
-    while (!line.empty() && std::isspace(static_cast<unsigned char>(line.back()))) line.remove_suffix(1);
+    while (!line.empty() && std::isspace(static_cast<unsigned char>(line.front())))
+      line.remove_prefix(1);
+    while (!line.empty() && std::isspace(static_cast<unsigned char>(line.back())))
+      line.remove_suffix(1);
     if (!line.empty()) names.emplace_back(line);
   }
   return names;
@@ -949,8 +951,9 @@ Status CheckMtlFile(const fs::path& mtl) {
     const std::vector<std::string_view> words = SplitWords(line);
     if (words.empty() || words[0].front() == '#') continue;
     if (words[0] == "newmtl") return OkStatus();
-    return DataLossError(fmt::format("{}:{}: '{}' comes before the first 'newmtl' (no material to apply it to)",
-                                     mtl.string(), line_number, words[0]));
+    return DataLossError(
+        fmt::format("{}:{}: '{}' comes before the first 'newmtl' (no material to apply it to)",
+                    mtl.string(), line_number, words[0]));
   }
   return OkStatus();
 }
@@ -970,10 +973,22 @@ Status CheckObjMaterials(const fs::path& obj) {
 // ---------------------------------------------------------------------------
 // Dispatch and the checks shared by the entry points.
 
+// Whether the file starts with PLY's magic line ("ply" and a line end).
+bool HasPlyMagic(const fs::path& path) {
+  char head[5] = {};
+  std::ifstream in(path, std::ios::binary);
+  in.read(head, sizeof(head));
+  const std::string_view text(head, static_cast<size_t>(in.gcount()));
+  return text.starts_with("ply\n") || text.starts_with("ply\r\n");
+}
+
 StatusOr<LoadedGeometry> Load(const fs::path& path, const TextureLoading& loading) {
   RETURN_IF_ERROR(CheckRegularFile(path, "mesh"));
   const std::string ext = LowerExtension(path);
-  if (ext == ".ply") return ReadPly(path, loading);
+  // A PLY by content goes to our reader whatever its name: Assimp, finding
+  // that a ".gltf" is no glTF, tries its other importers by content, and its
+  // PLY importer crashes on a malformed binary PLY (fuzz_mesh_other).
+  if (ext == ".ply" || HasPlyMagic(path)) return ReadPly(path, loading);
   Assimp::Importer importer;
   if (ext.empty() || !importer.IsExtensionSupported(ext)) {
     return InvalidArgumentError(fmt::format(

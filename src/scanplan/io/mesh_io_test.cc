@@ -628,6 +628,23 @@ TEST_F(MeshIoTest, MtlStatementBeforeNewmtlIsDataLossNotACrash) {
   EXPECT_EQ(good->triangles.size(), 1u);
 }
 
+// fuzz_mesh_other: a malformed binary PLY named .gltf went through Assimp's
+// content sniffing to its PLY importer, which crashed (SIGSEGV). A PLY by
+// content is read by our reader whatever its name: a clean DATA_LOSS.
+TEST_F(MeshIoTest, APlyUnderAnotherNameIsReadAsPly) {
+  const std::string good = kPlyHeaderXyz + "0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n";
+  StatusOr<TriangleMesh> renamed = ReadMesh(Write("triangle.gltf", good));
+  ASSERT_TRUE(renamed.ok()) << renamed.status().ToString();
+  EXPECT_EQ(renamed->triangles.size(), 1u);
+  std::string bad =
+      "ply\nformat binary_little_endian 1.0\nelement vertex 3\nproperty float x\n"
+      "end_header\n";
+  bad += std::string(5, '\x7f');
+  const Status truncated = ReadMesh(Write("bad.gltf", bad)).status();
+  EXPECT_EQ(truncated.code(), StatusCode::kDataLoss);
+  EXPECT_THAT(truncated.message(), HasSubstr("bad.gltf"));
+}
+
 TEST_F(MeshIoTest, MalformedGltfIsDataLoss) {
   for (const char* name : {"broken.gltf", "broken.glb"}) {
     const fs::path path = Write(name, R"({"asset": {"version": "2.0"}, "meshes": [ {)");

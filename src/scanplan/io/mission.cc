@@ -6,8 +6,8 @@
 #include <fstream>
 
 #include "scanplan/geometry/drone_pose.h"
-#include "scanplan/util/file_util.h"
 #include "scanplan/io/json_fields.h"
+#include "scanplan/util/file_util.h"
 
 namespace scanplan {
 namespace {
@@ -82,9 +82,10 @@ Status Mission::Validate() const {
         return InvalidArgumentError(where + ".position is not finite");
       }
       if (too_far(waypoint.position_in_enu)) {
-        return InvalidArgumentError(fmt::format("{}.position is more than {:g} km from the local "
-                                                "frame's origin",
-                                                where, kMaxMissionCoordinateM / 1000.0));
+        return InvalidArgumentError(
+            fmt::format("{}.position is more than {:g} km from the local "
+                        "frame's origin",
+                        where, kMaxMissionCoordinateM / 1000.0));
       }
       if (!(waypoint.yaw_deg >= 0.0 && waypoint.yaw_deg < 360.0)) {
         return InvalidArgumentError(

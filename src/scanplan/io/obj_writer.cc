@@ -8,8 +8,8 @@
 #include <iterator>
 #include <vector>
 
-#include "scanplan/util/file_util.h"
 #include "scanplan/io/image_io.h"
+#include "scanplan/util/file_util.h"
 
 namespace scanplan {
 namespace {

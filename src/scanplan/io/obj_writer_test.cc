@@ -11,8 +11,8 @@
 #include <map>
 #include <sstream>
 
-#include "scanplan/util/file_util.h"
 #include "scanplan/io/mesh_io.h"
+#include "scanplan/util/file_util.h"
 
 namespace scanplan {
 namespace {
