@@ -42,8 +42,11 @@ constexpr int64_t kMaxImagePixels = 200'000'000;
 // scanning the entropy-coded data for the markers between progressive scans.
 Status CheckJpegHuffmanTables(const uint8_t* data, size_t size, std::string_view name,
                               bool header_only) {
-  if (size < 4 || data[0] != 0xFF || data[1] != 0xD8) return OkStatus();  // not a JPEG
-  size_t at = 2;
+  // stb finds the start-of-image marker after any 0xFF fill bytes.
+  size_t at = 0;
+  while (at < size && data[at] == 0xFF) ++at;
+  if (at == 0 || at >= size || data[at] != 0xD8) return OkStatus();  // not a JPEG
+  ++at;
   while (at + 1 < size) {
     if (data[at] != 0xFF) {  // entropy-coded data: find the next marker
       ++at;

@@ -141,6 +141,11 @@ TEST_F(ImageIoTest, AJpegHuffmanTableOfMoreThan256CodesIsRefused) {
                                     0x00, 0x00, 0x00, 0x0a, 0xff, 0xff, 0xd9};
   EXPECT_THAT(DecodeImage(cut.data(), cut.size(), "cut.jpg").status().message(),
               HasSubstr("cut.jpg: a JPEG Huffman table (DHT) declares 737 codes"));
+  // The same after 0xFF fill bytes before the start of the image, which stb skips.
+  std::vector<uint8_t> filled(40, 0xff);
+  filled.insert(filled.end(), bytes.begin() + 1, bytes.end());
+  EXPECT_THAT(DecodeImage(filled.data(), filled.size(), "filled.jpg").status().message(),
+              HasSubstr("filled.jpg: a JPEG Huffman table (DHT) declares 265 codes"));
 }
 
 TEST_F(ImageIoTest, MissingFileIsNotFound) {

@@ -982,6 +982,38 @@ bool HasPlyMagic(const fs::path& path) {
   return text.starts_with("ply\n") || text.starts_with("ply\r\n");
 }
 
+// A GLB's header and chunk lengths against the file's size, before Assimp
+// allocates what they claim (a 4 GB JSON chunk in a 300-byte file,
+// fuzz_mesh_other). DATA_LOSS naming the file and the field.
+Status CheckGlbLengths(const fs::path& path) {
+  std::error_code error;
+  const uintmax_t size = fs::file_size(path, error);
+  if (error) return OkStatus();  // Assimp reports it
+  std::ifstream in(path, std::ios::binary);
+  uint32_t header[5] = {};  // magic, version, length, chunk 0 length, chunk 0 type
+  in.read(reinterpret_cast<char*>(header), sizeof(header));
+  if (in.gcount() < static_cast<std::streamsize>(sizeof(header)) || header[0] != 0x46546C67) {
+    return OkStatus();  // not a GLB: Assimp says what it is not
+  }
+  if (header[2] > size) {
+    return DataLossError(fmt::format("{}: the GLB header says {} bytes, but the file has {}",
+                                     path.string(), header[2], size));
+  }
+  uint64_t at = 12;
+  for (int chunk = 0; at + 8 <= size; ++chunk) {
+    uint32_t chunk_header[2] = {};
+    in.seekg(static_cast<std::streamoff>(at));
+    in.read(reinterpret_cast<char*>(chunk_header), sizeof(chunk_header));
+    if (in.gcount() < static_cast<std::streamsize>(sizeof(chunk_header))) break;
+    if (at + 8 + chunk_header[0] > size) {
+      return DataLossError(fmt::format("{}: GLB chunk {} says {} bytes, but only {} follow",
+                                       path.string(), chunk, chunk_header[0], size - at - 8));
+    }
+    at += 8 + chunk_header[0];
+  }
+  return OkStatus();
+}
+
 StatusOr<LoadedGeometry> Load(const fs::path& path, const TextureLoading& loading) {
   RETURN_IF_ERROR(CheckRegularFile(path, "mesh"));
   const std::string ext = LowerExtension(path);
@@ -997,6 +1029,7 @@ StatusOr<LoadedGeometry> Load(const fs::path& path, const TextureLoading& loadin
         path.string(), ext));
   }
   if (ext == ".obj") RETURN_IF_ERROR(CheckObjMaterials(path));
+  RETURN_IF_ERROR(CheckGlbLengths(path));  // by content: Assimp sniffs GLBs by any name
   return ReadWithAssimp(path, loading);
 }
 

@@ -645,6 +645,27 @@ TEST_F(MeshIoTest, APlyUnderAnotherNameIsReadAsPly) {
   EXPECT_THAT(truncated.message(), HasSubstr("bad.gltf"));
 }
 
+// fuzz_mesh_other: a GLB whose header or chunk claims gigabytes made Assimp
+// allocate them (4.2 GB for a 247-byte file); checked against the file size
+// first, whatever the file's name.
+TEST_F(MeshIoTest, AGlbThatClaimsMoreBytesThanItHasIsDataLoss) {
+  std::string glb("glTF", 4);
+  Put<uint32_t>(glb, 2);
+  Put<uint32_t>(glb, 40);          // total length: the truth
+  Put<uint32_t>(glb, 0xFF020400);  // JSON chunk length: 4.3 GB
+  Put<uint32_t>(glb, 0x4E4F534A);
+  glb += "{\"asset\":{\"version\":\"2.0\"}}";
+  for (const char* name : {"lying.glb", "lying.gltf"}) {
+    const Status status = ReadMesh(Write(name, glb)).status();
+    EXPECT_EQ(status.code(), StatusCode::kDataLoss) << name;
+    EXPECT_THAT(status.message(), HasSubstr("GLB chunk 0 says 4278322176 bytes")) << name;
+  }
+  std::string long_header = glb;
+  long_header.replace(8, 4, std::string("\x00\x00\x01\x00", 4));  // 65536 bytes
+  EXPECT_THAT(ReadMesh(Write("long.glb", long_header)).status().message(),
+              HasSubstr("the GLB header says 65536 bytes, but the file has"));
+}
+
 TEST_F(MeshIoTest, MalformedGltfIsDataLoss) {
   for (const char* name : {"broken.gltf", "broken.glb"}) {
     const fs::path path = Write(name, R"({"asset": {"version": "2.0"}, "meshes": [ {)");
