@@ -2,7 +2,8 @@
 // castle (scene -> views -> plan, about 15 s), and every file it writes read
 // back by third-party parsers: GDAL's ogrinfo (KML, GeoJSON, Litchi CSV, the
 // KMZ's waylines), xmllint (KML, WPML) and the npm parsers of tests/js
-// (@tmcw/togeojson + @xmldom/xmldom, @placemarkio/check-geojson, jszip).
+// (@tmcw/togeojson + @xmldom/xmldom, @placemarkio/check-geojson, jszip, and
+// node-mavlink for .plan and .waypoints: MAVLink's own definitions).
 // scripts/install_deps.sh installs them all; a missing one fails the test.
 
 #include <fmt/format.h>
