@@ -12,6 +12,7 @@
 
 #include "cli_parse.h"
 #include "command.h"
+#include "flag_names.h"
 #include "scanplan/io/mesh_io.h"
 #include "scanplan/io/obj_writer.h"
 #include "scanplan/pipeline/scan_loop.h"
@@ -144,6 +145,31 @@ Status Run(const ScanInputs& args, ScanOptions options) {
               result.iterations, result.iterations == 1 ? "" : "s", result.photos,
               std::string(StopReasonName(result.stopped)).c_str(), (out / "report.md").c_str());
   return OkStatus();
+}
+
+FlagNames ScanFlagNames() {
+  // What the library's messages call this command's flags (flag_names.h).
+  return {{"altitude_m", "--altitude"},
+          {"min_altitude_m", "the lowest survey altitude"},
+          {"max_altitude_m", "the highest survey altitude"},
+          {"clearance_m", "--clearance"},
+          {"edge_extension_m", "--edge-extension"},
+          {"free_space: ", ""},
+          {"recon: ", ""},
+          {"closing_cells", "--free-space-closing"},
+          {"erosion_cells", "--free-space-erosion"},
+          {"target_gsd_m_per_px", "--gsd"},
+          {"hypothesis_weight", "--hypotheses"},
+          {"max_num_features", "--max-features"},
+          {"max_flight_time_s", "--max-flight-time-s"},
+          {"max_iterations", "--max-iterations"},
+          {"min_coverage_gain", "--min-coverage-gain"},
+          {"min_view_gain", "--min-gain"},
+          {"point_margin_m", "--point-margin"},
+          {"point_rise_m", "--point-rise"},
+          {"practical_angle_deg", "--practical-angle"},
+          {"target_coverage", "--target-coverage"},
+          {"wide_angle_deg", "--wide-angle"}};
 }
 
 }  // namespace
@@ -283,7 +309,9 @@ Command RegisterScan(CLI::App& app) {
       ->capture_default_str();
   sub->add_option("--out", args->out, "Work folder (resumed when it exists)")
       ->capture_default_str();
-  return {.name = "scan", .app = sub, .run = [args, options] { return Run(*args, *options); }};
+  return {.name = "scan",
+          .app = sub,
+          .run = NamingFlags([args, options] { return Run(*args, *options); }, ScanFlagNames())};
 }
 
 }  // namespace scanplan::cli
