@@ -35,7 +35,7 @@ TEST_F(CliScanTest, BadOptionsAreNamedBeforeAnythingIsWritten) {
   EXPECT_THAT(gsd.err, HasSubstr("--gsd 0.001"));
   const CliResult coverage = RunCli("scan --kind block --target-coverage 1.5" + out);
   EXPECT_EQ(coverage.exit_code, 1);
-  EXPECT_THAT(coverage.err, HasSubstr("target_coverage = 1.5"));
+  EXPECT_THAT(coverage.err, HasSubstr("--target-coverage = 1.5 must be in (0, 1]"));
   const CliResult scene = RunCli("scan --scene " + (dir_ / "none.obj").string() + out);
   EXPECT_EQ(scene.exit_code, 1);
   EXPECT_THAT(scene.err, HasSubstr("none.obj"));
