@@ -5,9 +5,9 @@
 #                               (not the "slow" ones that run COLMAP for
 #                               minutes: the Release run has them; under the
 #                               sanitizers they take 3-20 minutes each)
-# With CI=true a test that was skipped or not run fails the run, and so does
-# a missing COLMAP, ../shared/data or chromium, each named: a green CI means
-# every test ran.
+# A test that was skipped or not run fails the run. With CI=true a missing
+# COLMAP, ../shared/data or chromium fails it first, each named: a green CI
+# means every test ran.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -39,8 +39,11 @@ if [ "$build_dir" = build-asan ]; then labels=(-LE slow); fi
 log=$build_dir/Testing/test.log
 mkdir -p "$build_dir/Testing"
 ctest --test-dir "$build_dir" --output-on-failure -j "$(nproc)" "${labels[@]}" | tee "$log"
-if [ "${CI:-}" = true ] && grep -Eq '\*\*\*Skipped|\*\*\*Not Run' "$log"; then
-  echo "test.sh: CI=true and some tests were skipped or not run:" >&2
+# No test here skips on purpose: a skip is a fixture that failed (gtest
+# reports a failed SetUpTestSuite as skipped tests, which CTest counts as
+# passed) or a missing tool; either way the run fails, CI or not.
+if grep -Eq '\*\*\*Skipped|\*\*\*Not Run' "$log"; then
+  echo "test.sh: some tests were skipped or not run:" >&2
   grep -E '\*\*\*Skipped|\*\*\*Not Run' "$log" >&2
   exit 1
 fi

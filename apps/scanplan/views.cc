@@ -208,6 +208,14 @@ Status Run(const ViewsArgs& args) {
   // (or none), and a failing views.json takes the new views.ply with it.
   fs::path ply_path = out;
   ply_path.replace_extension(".ply");
+  if (out.has_parent_path()) {
+    std::error_code error;
+    fs::create_directories(out.parent_path(), error);
+    if (error) {
+      return FailedPreconditionError(fmt::format("--out {}: cannot create its folder: {}",
+                                                 out.string(), error.message()));
+    }
+  }
   if (!result.inspection.positions.empty()) {
     RETURN_IF_ERROR(WritePly(result.inspection, ply_path));
   }
