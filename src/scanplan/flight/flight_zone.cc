@@ -256,7 +256,11 @@ bool FlightZone::SegmentAllowed(const Eigen::Vector3d& p, const Eigen::Vector3d&
   bool all_clear = true;  // every touched cell wholly r from the mesh
   const bool in_zone = grid_.TraverseSegment(gp, gq, [&](const Eigen::Vector3i& c) {
     const bool ok = IsReachable(c) || CellHolds(c, gp) || CellHolds(c, gq);
-    all_clear = all_clear && ok && clear_[static_cast<size_t>(grid_.Index(c))] != 0;
+    // An end point's cell may lie outside the grid (CellHolds): then there
+    // is no clear_ entry (UBSan found the read before the grid) and the exact
+    // test decides.
+    all_clear = all_clear && ok && grid_.InBounds(c) &&
+                clear_[static_cast<size_t>(grid_.Index(c))] != 0;
     return ok;
   });
   // The segment lies in the cells it touches; when each of them is wholly
