@@ -1,5 +1,6 @@
 #include "scanplan/io/mesh_io.h"
 
+#include <assimp/BaseImporter.h>
 #include <assimp/DefaultIOSystem.h>
 #include <assimp/config.h>
 #include <assimp/material.h>
@@ -25,6 +26,7 @@
 #include <memory>
 #include <mutex>
 #include <optional>
+#include <set>
 #include <string_view>
 
 #include "scanplan/io/image_io.h"
@@ -982,6 +984,30 @@ bool HasPlyMagic(const fs::path& path) {
   return text.starts_with("ply\n") || text.starts_with("ply\r\n");
 }
 
+// Refuses a file that no Assimp importer of its extension reads by content.
+// Assimp 5.2 then tries every importer on the content, and one finding a
+// stray "ply" in the first bytes crashes on what follows (a ".gltf" starting
+// "plyindex...", fuzz_mesh_other): what the extension names is all we let it
+// read. Assimp only checks content itself when several importers claim the
+// extension (glTF 1 and 2 share .gltf and .glb); DATA_LOSS.
+Status CheckAssimpReadsByExtension(const fs::path& path, const std::string& ext,
+                                   Assimp::Importer& importer) {
+  std::vector<Assimp::BaseImporter*> claiming;
+  for (size_t i = 0; i < importer.GetImporterCount(); ++i) {
+    Assimp::BaseImporter* candidate = importer.GetImporter(i);
+    std::set<std::string> extensions;
+    candidate->GetExtensionList(extensions);
+    if (extensions.count(ext.substr(1)) > 0) claiming.push_back(candidate);
+  }
+  if (claiming.size() < 2) return OkStatus();  // Assimp takes the one importer's word
+  for (Assimp::BaseImporter* candidate : claiming) {
+    if (candidate->CanRead(path.string(), importer.GetIOHandler(), false)) return OkStatus();
+  }
+  return DataLossError(fmt::format(
+      "{}: cannot read the mesh: the content is not {} (no Assimp reader of '{}' files accepts it)",
+      path.string(), ext == ".glb" || ext == ".gltf" ? "glTF" : ext, ext));
+}
+
 // A GLB's header and chunk lengths against the file's size, before Assimp
 // allocates what they claim (a 4 GB JSON chunk in a 300-byte file,
 // fuzz_mesh_other). DATA_LOSS naming the file and the field.
@@ -1030,6 +1056,7 @@ StatusOr<LoadedGeometry> Load(const fs::path& path, const TextureLoading& loadin
   }
   if (ext == ".obj") RETURN_IF_ERROR(CheckObjMaterials(path));
   RETURN_IF_ERROR(CheckGlbLengths(path));  // by content: Assimp sniffs GLBs by any name
+  RETURN_IF_ERROR(CheckAssimpReadsByExtension(path, ext, importer));
   return ReadWithAssimp(path, loading);
 }
 

@@ -645,6 +645,22 @@ TEST_F(MeshIoTest, APlyUnderAnotherNameIsReadAsPly) {
   EXPECT_THAT(truncated.message(), HasSubstr("bad.gltf"));
 }
 
+// fuzz_mesh_other: a ".gltf" that is no glTF but has "ply" in its first
+// bytes ("plyindexarray", no PLY magic line) went from Assimp's glTF readers,
+// which refused it, to its content sniffing and its PLY importer, which
+// crashed (SIGSEGV). Content that no reader of the extension accepts is
+// refused before Assimp guesses.
+TEST_F(MeshIoTest, ContentThatIsNotItsExtensionsFormatIsRefused) {
+  std::string not_gltf = "plyindexarray\nformat binary_little_endian 1.0\n";
+  not_gltf += std::string(64, '\0');
+  for (const char* name : {"stray.gltf", "stray.glb"}) {
+    const Status status = ReadMesh(Write(name, not_gltf)).status();
+    EXPECT_EQ(status.code(), StatusCode::kDataLoss) << name;
+    EXPECT_THAT(status.message(), HasSubstr(std::string(name) +
+                                            ": cannot read the mesh: the content is not glTF"));
+  }
+}
+
 // fuzz_mesh_other: a GLB whose header or chunk claims gigabytes made Assimp
 // allocate them (4.2 GB for a 247-byte file); checked against the file size
 // first, whatever the file's name.
