@@ -13,6 +13,12 @@ option(SCANPLAN_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanit
 option(SCANPLAN_FUZZ "Instrument for libFuzzer and build the fuzz/ targets (clang, with SCANPLAN_SANITIZE)" OFF)
 option(SCANPLAN_BUILD_TESTS "Build the tests" ON)
 option(SCANPLAN_BUILD_BENCH "Build the benchmarks" ON)
+option(SCANPLAN_PCH "Precompile the common third-party headers (faster builds)" ON)
+# A test's time is spent in the modules it calls, built at the build type's
+# level; its own sources (gtest fixtures, expectations) need no more than -O1,
+# which compiles about a quarter faster than -O3 (the sanitizer build: -O0).
+set(SCANPLAN_TEST_CXX_FLAGS "-O1" CACHE STRING "Extra compile flags of the test and fuzz harness sources")
+separate_arguments(SCANPLAN_TEST_CXX_FLAGS)
 
 list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake" "/usr/share/cmake/geographiclib")
 include(ScanplanModule)

@@ -7,7 +7,10 @@
 # Builds build-asan/ (scripts/build.sh --sanitize) first. Seeds: fuzz/seeds/,
 # fuzz/regressions/ (every input that once failed), the project's test data
 # and ../shared/data. Working corpora grow in build-asan/fuzz/corpus/; what a
-# fuzzer finds lands in build-asan/fuzz/findings/TARGET/ with its log.
+# fuzzer finds lands in build-asan/fuzz/findings/TARGET/ with its log, and its
+# report and input (Base64) are printed.
+# SCANPLAN_FUZZ_SEED: libFuzzer's -seed (0, the default, is a random one);
+# with CI=true it is 1, so the same commit meets the same inputs each run.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -15,6 +18,12 @@ seconds=${1:-30}
 shift || true
 if ! [[ "$seconds" =~ ^[0-9]+$ ]] || [ "$seconds" -lt 1 ]; then
   echo "fuzz.sh: SECONDS_PER_TARGET must be a whole number >= 1, not '$seconds'" >&2
+  exit 1
+fi
+fuzz_seed=${SCANPLAN_FUZZ_SEED:-0}
+if [ "${CI:-}" = true ] && [ -z "${SCANPLAN_FUZZ_SEED:-}" ]; then fuzz_seed=1; fi
+if ! [[ "$fuzz_seed" =~ ^[0-9]+$ ]]; then
+  echo "fuzz.sh: SCANPLAN_FUZZ_SEED must be a whole number, not '$fuzz_seed'" >&2
   exit 1
 fi
 shared=${SCANPLAN_SHARED_DATA_DIR:-../shared/data}
@@ -83,12 +92,12 @@ run_one() {
   done
   # -rss_limit_mb: an allocation the input asks for beyond 2 GiB is a finding
   # (readers bound their sizes first); -timeout: 10 s on one input is a hang.
-  "build-asan/fuzz/fuzz_$t" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 \
+  "build-asan/fuzz/fuzz_$t" -max_total_time="$seconds" -seed="$fuzz_seed" -timeout=10 -rss_limit_mb=2048 \
     -max_len=65536 -print_final_stats=1 -artifact_prefix="$out/findings/$t/" \
     "$out/corpus/$t" "${seeds[@]}" >"$out/findings/$t/log.txt" 2>&1
 }
 export -f run_one
-export out seconds
+export out seconds fuzz_seed
 # The harnesses' files (fuzz_input.h) stay inside the build folder.
 export TMPDIR="$PWD/$out/tmp"
 rm -rf "$TMPDIR"
@@ -98,7 +107,7 @@ export LSAN_OPTIONS="suppressions=$PWD/scripts/lsan_suppressions.txt:print_suppr
 start=$(date +%s)
 status=0
 printf '%s\n' "${targets[@]}" | xargs -P "$(nproc)" -I{} bash -c 'run_one {}' || status=1
-echo "fuzz.sh: ${#targets[@]} targets, $seconds s each, $(($(date +%s) - start)) s in all"
+echo "fuzz.sh: ${#targets[@]} targets, $seconds s each, seed $fuzz_seed, $(($(date +%s) - start)) s in all"
 printf '%-18s %12s %8s %s\n' target executions corpus result
 for t in "${targets[@]}"; do
   log=$out/findings/$t/log.txt
@@ -112,5 +121,16 @@ for t in "${targets[@]}"; do
     status=1
   fi
   printf '%-18s %12s %8s %s\n' "$t" "$runs" "$(ls "$out/corpus/$t" | wc -l)" "$result"
+done
+# What was found, so that a CI log alone reproduces it: the report from its
+# first error line and the input in Base64.
+for t in "${targets[@]}"; do
+  log=$out/findings/$t/log.txt
+  if ls "$out/findings/$t" | grep -qv '^log.txt$'; then
+    echo "=== fuzz.sh: $t: the finding's report and input"
+    sed -n '/==ERROR\|^==[0-9]*== *ERROR\|runtime error\|ALARM\|out-of-memory\|DEADLYSIGNAL/,$p' "$log" |
+      grep -v '^#[0-9]' | head -60
+    grep '^Base64:' "$log" || true
+  fi
 done
 exit $status

@@ -2,9 +2,10 @@
 # Installs the dependencies, builds, and runs every test.
 #   scripts/test.sh             Release build, all tests (CTest)
 #   scripts/test.sh --sanitize  clang ASan+UBSan build: the unit and CLI tests
-#                               (not the "slow" ones that run COLMAP for
-#                               minutes: the Release run has them; under the
-#                               sanitizers they take 3-20 minutes each)
+#                               (not the "slow" ones that run COLMAP or the
+#                               CLI hundreds of times: the Release run has
+#                               them; under the sanitizers they take 3-20
+#                               minutes each)
 # A test that was skipped or not run fails the run. With CI=true a missing
 # COLMAP, ../shared/data or chromium fails it first, each named: a green CI
 # means every test ran.

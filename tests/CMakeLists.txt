@@ -2,12 +2,26 @@
 file(GLOB cross_tests CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/*_test.cc")
 foreach(source IN LISTS cross_tests)
   get_filename_component(name ${source} NAME_WE)
-  # recon_*, scan_loop_* and next_* tests run COLMAP on photos for minutes: label "slow" (CI runs them too).
+  # "slow": minutes in the Release build, several times that under the
+  # sanitizers, so only the Release run has them (CI runs them there):
+  # recon_*, scan_loop_*, next_*, cli_scan_test and cli_view_test run COLMAP
+  # on photos; cli_flags_test runs the CLI about 450 times.
   set(labels)
-  if(name MATCHES "^(recon|scan_loop|next)_|^cli_flags_test$")
+  set(cost)
+  if(name MATCHES "^(recon|scan_loop|next)_|^cli_(flags|scan|view)_test$")
     set(labels slow)
+  elseif(name STREQUAL "cli_export_test")  # the castle's six formats: minutes under the sanitizers
+    set(cost COST 500)
   endif()
-  scanplan_test(${name} SOURCES ${source} LIBS ${SCANPLAN_ALL_MODULES} LABELS ${labels})
+  # One test here compiles the precompiled headers; the others, built with
+  # the same flags, reuse them.
+  set(pch_from)
+  if(first_cross_test)
+    set(pch_from PCH_FROM ${first_cross_test})
+  else()
+    set(first_cross_test ${name})
+  endif()
+  scanplan_test(${name} SOURCES ${source} LIBS ${SCANPLAN_ALL_MODULES} LABELS ${labels} ${pch_from} ${cost})
   # CLI tests run the built binary.
   add_dependencies(${name} scanplan)
   target_compile_definitions(${name} PRIVATE SCANPLAN_CLI="$<TARGET_FILE:scanplan>"

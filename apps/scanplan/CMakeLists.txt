@@ -4,6 +4,7 @@ target_link_libraries(scanplan PRIVATE ${SCANPLAN_ALL_MODULES} CLI11::CLI11
                                        nlohmann_json::nlohmann_json)
 target_compile_definitions(scanplan PRIVATE SCANPLAN_VERSION="${PROJECT_VERSION}")
 scanplan_apply_flags(scanplan)
+scanplan_precompile_headers(scanplan CLI)
 
 # The viewer page (viewer/): three.js and our code bundled by esbuild from
 # the npm packages scripts/install_deps.sh installs there (npm ci), into
