@@ -38,6 +38,7 @@ struct ReconArgs {
   bool colmap_matcher = false;
   double alignment_threshold_m = -1;  // < 0: by pose source
   double time_limit_s = ColmapRunnerOptions{}.time_limit_s;
+  int colmap_threads = ColmapRunnerOptions{}.num_threads;
   bool no_model_aligner = false;
   bool refine_focal_length = false;
 };
@@ -103,6 +104,7 @@ Status Run(const ReconArgs& args) {
   options.alignment.inlier_threshold_m =
       args.alignment_threshold_m > 0 ? args.alignment_threshold_m : (args.gps_exif ? 5.0 : 0.5);
   options.colmap.time_limit_s = args.time_limit_s;
+  options.colmap.num_threads = args.colmap_threads;
   const ReconInput input{
       .images_dir = args.images,
       .poses_model = args.poses,
@@ -128,7 +130,9 @@ Status Run(const ReconArgs& args) {
 
 FlagNames ReconFlagNames() {
   // What the library's messages call this command's flags (flag_names.h).
-  return {{"inlier_threshold_m", "--alignment-threshold"}, {"time_limit_s", "--time-limit"}};
+  return {{"inlier_threshold_m", "--alignment-threshold"},
+          {"time_limit_s", "--time-limit"},
+          {"num_threads", "--colmap-threads"}};
 }
 
 }  // namespace
@@ -183,6 +187,10 @@ Command RegisterRecon(CLI::App& app) {
   sub->add_option("--alignment-threshold", args->alignment_threshold_m,
                   "RANSAC inlier distance of the georeferencing, metres (default 0.5, 5 with "
                   "--gps-exif)");
+  sub->add_option("--colmap-threads", args->colmap_threads,
+                  "Threads of every COLMAP step: -1 all cores, 1 the same reconstruction from the "
+                  "same photos every run")
+      ->capture_default_str();
   sub->add_option("--time-limit", args->time_limit_s, "Time limit of each COLMAP command, s")
       ->capture_default_str();
   sub->add_flag("--refine-focal-length", args->refine_focal_length,

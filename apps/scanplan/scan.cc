@@ -161,6 +161,7 @@ FlagNames ScanFlagNames() {
           {"target_gsd_m_per_px", "--gsd"},
           {"hypothesis_weight", "--hypotheses"},
           {"max_num_features", "--max-features"},
+          {"num_threads", "--colmap-threads"},
           {"max_flight_time_s", "--max-flight-time-s"},
           {"max_iterations", "--max-iterations"},
           {"min_coverage_gain", "--min-coverage-gain"},
@@ -282,6 +283,10 @@ Command RegisterScan(CLI::App& app) {
       ->capture_default_str();
   sub->add_option("--max-features", options->recon.max_num_features,
                   "SIFT features per photo (COLMAP)")
+      ->capture_default_str();
+  sub->add_option("--colmap-threads", options->recon.colmap.num_threads,
+                  "Threads of every COLMAP step: -1 all cores, 1 the same reconstruction "
+                  "from the same photos every run (docs/experiments.md: what it costs)")
       ->capture_default_str();
   sub->add_flag_callback(
       "--colmap-matcher", [options] { options->recon.guided_matching = false; },

@@ -430,6 +430,15 @@ class PlyBuilder {
   std::vector<size_t> face_of_triangle_;
 };
 
+
+// A PLY list value as a vertex index: a whole number within int64 (AddFace
+// then checks it against the vertex count), else nullopt, where the cast
+// would be undefined (an ASCII index of 1e85, fuzz_mesh_other).
+std::optional<int64_t> AsVertexIndex(double value) {
+  if (!(std::fabs(value) < 9.0e18) || value != std::floor(value)) return std::nullopt;
+  return static_cast<int64_t>(value);
+}
+
 Status ReadPlyAsciiBody(const fs::path& path, const std::vector<uint8_t>& bytes,
                         const PlyHeader& header, PlyBuilder& builder) {
   const std::string name = path.string();
@@ -494,7 +503,13 @@ Status ReadPlyAsciiBody(const fs::path& path, const std::vector<uint8_t>& bytes,
         const size_t length = static_cast<size_t>(value);
         for (size_t k = 0; k < length; ++k) {
           RETURN_IF_ERROR(parse(value));
-          if (property.slot == Slot::kIndices) corners.push_back(static_cast<int64_t>(value));
+          if (property.slot != Slot::kIndices) continue;
+          const std::optional<int64_t> index = AsVertexIndex(value);
+          if (!index) {
+            return DataLossError(fmt::format("{}: {} {}: '{}' is not a vertex index", where(),
+                                             element.name, i, words[w - 1]));
+          }
+          corners.push_back(*index);
         }
       }
       if (w != words.size()) {
@@ -593,8 +608,13 @@ Status ReadPlyBinaryBody(const fs::path& path, const std::vector<uint8_t>& bytes
         }
         if (property.slot == Slot::kIndices) {
           for (size_t k = 0; k < length; ++k) {
-            corners.push_back(
-                static_cast<int64_t>(LoadPly(data + pos + k * item_size, property.type, swap)));
+            const double value = LoadPly(data + pos + k * item_size, property.type, swap);
+            const std::optional<int64_t> index = AsVertexIndex(value);
+            if (!index) {
+              return DataLossError(fmt::format("{}: {} {}: {} is not a vertex index", name,
+                                               element.name, i, value));
+            }
+            corners.push_back(*index);
           }
         }
         pos += length * item_size;

@@ -645,6 +645,22 @@ TEST_F(MeshIoTest, APlyUnderAnotherNameIsReadAsPly) {
   EXPECT_THAT(truncated.message(), HasSubstr("bad.gltf"));
 }
 
+// fuzz_mesh_other: an ASCII face index of 1e85 was cast to int64
+// (undefined behaviour); now it is named. Indices that are whole numbers
+// but no vertex's stay AddFace's to report.
+TEST_F(MeshIoTest, AFaceIndexThatIsNoWholeNumberIsDataLoss) {
+  for (const char* index : {"1e85", "1.5", "nan"}) {
+    const std::string ply = kPlyHeaderXyz + "0 0 0\n1 0 0\n0 1 0\n3 0 1 " + index + "\n";
+    const Status status = ReadMesh(Write("index.ply", ply)).status();
+    EXPECT_EQ(status.code(), StatusCode::kDataLoss) << index;
+    EXPECT_THAT(status.message(), HasSubstr(std::string("'") + index + "' is not a vertex index"));
+  }
+  const std::string far = kPlyHeaderXyz + "0 0 0\n1 0 0\n0 1 0\n3 0 1 7\n";
+  const Status status = ReadMesh(Write("far.ply", far)).status();
+  EXPECT_EQ(status.code(), StatusCode::kDataLoss);
+  EXPECT_THAT(status.message(), Not(HasSubstr("is not a vertex index")));
+}
+
 // fuzz_mesh_other: a ".gltf" that is no glTF but has "ply" in its first
 // bytes ("plyindexarray", no PLY magic line) went from Assimp's glTF readers,
 // which refused it, to its content sniffing and its PLY importer, which
