@@ -43,5 +43,18 @@ TEST_F(CliReconTest, BadCameraAndMatchingAreNamed) {
   EXPECT_THAT(matching.err, HasSubstr("--matching"));
 }
 
+TEST_F(CliReconTest, ColmapThreadsAreNamed) {
+  // A photo folder with a photo: the options are checked before COLMAP runs.
+  std::filesystem::create_directories(dir_ / "photos");
+  const std::string base = "recon --gps-exif --images " + dir_.string() + "/photos --out " +
+                           dir_.string() + "/out --colmap-threads ";
+  for (const char* threads : {"0", "-2"}) {
+    const CliResult result = RunCli(base + threads);
+    EXPECT_EQ(result.exit_code, 1) << threads;
+    EXPECT_THAT(result.err, HasSubstr(std::string("--colmap-threads = ") + threads +
+                                      " must be -1 (all cores) or >= 1"));
+  }
+}
+
 }  // namespace
 }  // namespace scanplan

@@ -38,7 +38,7 @@ struct ReconArgs {
   bool colmap_matcher = false;
   double alignment_threshold_m = -1;  // < 0: by pose source
   double time_limit_s = ColmapRunnerOptions{}.time_limit_s;
-  int colmap_threads = ColmapRunnerOptions{}.num_threads;
+  int colmap_threads = ReconOptions{}.colmap.num_threads;
   bool no_model_aligner = false;
   bool refine_focal_length = false;
 };
@@ -188,8 +188,9 @@ Command RegisterRecon(CLI::App& app) {
                   "RANSAC inlier distance of the georeferencing, metres (default 0.5, 5 with "
                   "--gps-exif)");
   sub->add_option("--colmap-threads", args->colmap_threads,
-                  "Threads of every COLMAP step: -1 all cores, 1 the same reconstruction from the "
-                  "same photos every run")
+                  "Threads of every COLMAP step: 1 gives the same model from the same photos "
+                  "every run; more (-1 = all cores) is faster on many cores, but the model then "
+                  "differs slightly from run to run")
       ->capture_default_str();
   sub->add_option("--time-limit", args->time_limit_s, "Time limit of each COLMAP command, s")
       ->capture_default_str();

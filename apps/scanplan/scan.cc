@@ -285,8 +285,9 @@ Command RegisterScan(CLI::App& app) {
                   "SIFT features per photo (COLMAP)")
       ->capture_default_str();
   sub->add_option("--colmap-threads", options->recon.colmap.num_threads,
-                  "Threads of every COLMAP step: -1 all cores, 1 the same reconstruction "
-                  "from the same photos every run (docs/experiments.md: what it costs)")
+                  "Threads of every COLMAP step: 1 gives the same model from the same photos "
+                  "every run; more (-1 = all cores) is faster on many cores, but the model (and "
+                  "every mission after it) then differs slightly from run to run")
       ->capture_default_str();
   sub->add_flag_callback(
       "--colmap-matcher", [options] { options->recon.guided_matching = false; },

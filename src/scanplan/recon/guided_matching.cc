@@ -16,7 +16,7 @@ namespace {
 
 // One side of a pair, prepared: undistorted rays (x, y, 1) in the camera
 // frame and the same rays in the world frame (depth 1 along them), the
-// camera centre, and descriptor norms.
+// camera centre, and descriptor norms (0: the feature matches nothing).
 struct Prepared {
   std::vector<Eigen::Vector3d> rays;
   std::vector<Eigen::Vector3d> world_rays;
@@ -38,8 +38,16 @@ Prepared Prepare(const GuidedImage& image) {
     p.world_rays[i] = world_from_cam * p.rays[i];
     const uint8_t* d = f.Descriptor(i);
     int sum = 0;
-    for (int k = 0; k < 128; ++k) sum += static_cast<int>(d[k]) * d[k];
-    p.norms[i] = std::sqrt(static_cast<float>(sum));
+    int bins = 0;
+    for (int k = 0; k < 128; ++k) {
+      sum += static_cast<int>(d[k]) * d[k];
+      bins += d[k] != 0 ? 1 : 0;
+    }
+    // A descriptor with one bin or none is the empty one of a keypoint with
+    // no gradient around it (on the photo's last row): COLMAP 3.8 writes it
+    // as all zeros or as 255 and zeros, differently from run to run (a NaN
+    // made a byte). Neither is matched, so the matches stay the same.
+    p.norms[i] = bins < 2 ? 0.0f : std::sqrt(static_cast<float>(sum));
   }
   return p;
 }

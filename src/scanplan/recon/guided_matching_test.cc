@@ -137,6 +137,26 @@ TEST(GuidedMatchingTest, LookAlikesOnTheLineAtImpossibleDepthsAreIgnored) {
   EXPECT_FALSE(Has(Match(pair, GuidedMatchingOptions{.max_depth_m = 1e9}), 7, pair.truth[7]));
 }
 
+TEST(GuidedMatchingTest, EmptyDescriptorsMatchNothing) {
+  // COLMAP 3.8 writes the empty descriptor of a keypoint with no gradient
+  // around it as all zeros or as 255 and zeros, from run to run. Feature 3
+  // and its true match get 255 and zeros, feature 4 and its match zeros: a
+  // perfect pair each by the descriptor, yet neither is matched.
+  Pair pair = MakePair(50);
+  for (const int i : {3, 4}) {
+    uint8_t* in_a = pair.a.descriptors.data() + 128 * i;
+    uint8_t* in_b = pair.b.descriptors.data() + 128 * pair.truth[i];
+    std::fill(in_a, in_a + 128, 0);
+    std::fill(in_b, in_b + 128, 0);
+    if (i == 3) in_a[0] = in_b[0] = 255;
+  }
+  const std::vector<std::pair<int, int>> matches = Match(pair);
+  EXPECT_EQ(matches.size(), 48u);
+  EXPECT_FALSE(Has(matches, 3, pair.truth[3]));
+  EXPECT_FALSE(Has(matches, 4, pair.truth[4]));
+  EXPECT_TRUE(Has(matches, 5, pair.truth[5]));
+}
+
 TEST(GuidedMatchingTest, CamerasAtOneCentreGiveNoMatches) {
   const Pair pair = MakePair(20);
   EXPECT_TRUE(MatchGuided({.features = &pair.a, .camera = TestCamera(), .cam_from_world = PoseA()},

@@ -100,7 +100,14 @@ struct ReconOptions {
   GuidedMatchingOptions guided;
   SimilarityRansacOptions alignment;
   PreviewMeshOptions mesh;
-  ColmapRunnerOptions colmap;  // log_dir is set by Reconstruct
+  // log_dir is set by Reconstruct. One thread by default: then the same
+  // photos give the same model every run, and the same missions after it.
+  // On several threads feature extraction numbers the photos in the order
+  // they finish, and RANSAC and bundle adjustment take their samples and
+  // sums in another order, so the model differs slightly each run (a few
+  // points, the last digits of the rest); faster on many cores
+  // (docs/experiments.md has what one thread costs).
+  ColmapRunnerOptions colmap{.num_threads = 1};
 
   Status Check() const;
 };
