@@ -14,9 +14,10 @@ option(SCANPLAN_FUZZ "Instrument for libFuzzer and build the fuzz/ targets (clan
 option(SCANPLAN_BUILD_TESTS "Build the tests" ON)
 option(SCANPLAN_BUILD_BENCH "Build the benchmarks" ON)
 option(SCANPLAN_PCH "Precompile the common third-party headers (faster builds)" ON)
-# A test's time is spent in the modules it calls, built at the build type's
-# level; its own sources (gtest fixtures, expectations) need no more than -O1,
-# which compiles about a quarter faster than -O3 (the sanitizer build: -O0).
+# A test's time is spent mostly in the modules it calls, built at the build
+# type's level; its own sources (fixtures, expectations, brute-force
+# references) need no more than -O1, which compiles about a quarter faster
+# than -O3. Not -O0: a brute-force reference then runs ten times slower.
 set(SCANPLAN_TEST_CXX_FLAGS "-O1" CACHE STRING "Extra compile flags of the test and fuzz harness sources")
 separate_arguments(SCANPLAN_TEST_CXX_FLAGS)
 

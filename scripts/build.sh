@@ -1,9 +1,8 @@
 #!/usr/bin/env bash
 # Configures and builds scanplan.
 #   scripts/build.sh            Release build in build/
-#   scripts/build.sh --sanitize ASan+UBSan build with clang (Debug, -O1; the tests'
-#                               own sources -O0), instrumented for libFuzzer, with
-#                               the fuzz/ targets, in build-asan/
+#   scripts/build.sh --sanitize ASan+UBSan build with clang (Debug, -O1), instrumented
+#                               for libFuzzer, with the fuzz/ targets, in build-asan/
 # Extra arguments after the flag go to cmake --build (e.g. --target scanplan).
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -18,7 +17,7 @@ if [ "${1:-}" = "--sanitize" ]; then
   cmake_args=(-DCMAKE_BUILD_TYPE=Debug -DSCANPLAN_SANITIZE=ON -DSCANPLAN_FUZZ=ON
               -DSCANPLAN_BUILD_BENCH=OFF -DCMAKE_C_COMPILER=clang-14
               -DCMAKE_CXX_COMPILER=clang++-14
-              "-DCMAKE_CXX_FLAGS_DEBUG=-O1 -gline-tables-only" -DSCANPLAN_TEST_CXX_FLAGS=-O0)
+              "-DCMAKE_CXX_FLAGS_DEBUG=-O1 -gline-tables-only")
 fi
 
 generator=()
