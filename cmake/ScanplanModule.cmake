@@ -9,10 +9,10 @@
 set(SCANPLAN_WARNINGS -Wall -Wextra -Werror -Wno-missing-field-initializers)
 
 # Precompiled headers (SCANPLAN_PCH): the third-party headers nearly every
-# source includes. Parsing them was about half of each file's compile time
-# (Eigen, nlohmann/json, fmt; gtest in tests; CLI11 in the CLI), and the build
-# is most of CI. A source must still include what it uses: the PCH hides a
-# missing include, which a build with -DSCANPLAN_PCH=OFF shows.
+# source includes (Eigen, nlohmann/json, fmt; gtest in tests; CLI11 in the
+# CLI). Parsing them is much of a file's front end; the PCH saves about a
+# tenth of the build, which is most of CI. A source must still include what
+# it uses: the PCH hides a missing include, which -DSCANPLAN_PCH=OFF shows.
 set(SCANPLAN_PCH_HEADERS <algorithm> <cmath> <cstdint> <filesystem> <functional> <map>
     <memory> <optional> <string> <string_view> <unordered_map> <utility> <vector>
     <Eigen/Core> <Eigen/Geometry> <fmt/format.h> <nlohmann/json.hpp>)
@@ -94,8 +94,8 @@ function(scanplan_module NAME)
   endif()
 endfunction()
 
-# scanplan_test(NAME SOURCES ... LIBS ... [LABELS ...] [PCH_FROM OTHER] [NO_PCH]): a
-# GoogleTest executable registered with CTest; LABELS (e.g. "slow") select it with
+# scanplan_test(NAME SOURCES ... LIBS ... [LABELS ...] [PCH_FROM OTHER] [NO_PCH] [COST N]):
+# a GoogleTest executable registered with CTest; LABELS (e.g. "slow") select it with
 # `ctest -L` / `ctest -LE`; PCH_FROM reuses another test's precompiled headers (same
 # flags); NO_PCH for a test that cannot see the PCH's headers (no Eigen); COST
 # orders it among the others (below).
