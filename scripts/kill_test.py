@@ -4,10 +4,10 @@
 Runs `scanplan scan` of the block scene once uninterrupted, then again while
 SIGKILLing it at a random moment inside each of its steps in turn: the
 survey's fly and recon, then views, plan, fly, eval and recon of iteration 1,
-and the report. A killed scanplan's COLMAP child lives on (its own process
-group) and the next run refuses the folder until it ends, so after each kill
-the test stops what still holds the folder's lock, as that message tells a
-user to, and resumes with the same command. The final missions, views,
+and the report. A killed scanplan's COLMAP child (its own process group) must
+end with it: a process still holding the folder's lock 5 s after a kill is a
+failure (and is killed, so the test goes on). Each run resumes with the same
+command. The final missions, views,
 evaluations, poses and models must equal the uninterrupted run's byte for
 byte, and report.json apart from its timings (seconds, seconds per photo,
 and which steps an earlier run did), which no two runs share.
@@ -15,7 +15,8 @@ and which steps an earlier run did), which no two runs share.
     scripts/kill_test.py [--work DIR] [--seed N]    (default build/kill_test, 1)
 
 About 12 minutes on 2 cores; needs a built build/apps/scanplan/scanplan.
-Exit 0 when a kill landed in every step and every file is equal.
+Exit 0 when a kill landed in every step, no COLMAP outlived a kill and every
+file is equal.
 """
 import argparse
 import filecmp
@@ -55,17 +56,31 @@ def landed_in(out, keys):
     return "done" if (out / "report.md").exists() else "report"
 
 
-def stop_lock_holders(out):
-    """SIGKILLs every process with the folder's lock file open (the orphan)."""
+def lock_holders(out):
+    """The processes with the folder's lock file open."""
     lock = str((out / ".scanplan.lock").resolve())
+    holders = []
     for pid in filter(str.isdigit, os.listdir("/proc")):
         try:
             fds = os.listdir(f"/proc/{pid}/fd")
             if any(os.readlink(f"/proc/{pid}/fd/{fd}") == lock for fd in fds):
-                os.kill(int(pid), signal.SIGKILL)
+                holders.append(int(pid))
         except OSError:
             continue
-    time.sleep(0.2)
+    return holders
+
+
+def orphans_after_kill(out):
+    """Waits up to 5 s for every lock holder to end (a killed scanplan's COLMAP
+    gets SIGKILL from the kernel); SIGKILLs and returns those that did not."""
+    deadline = time.monotonic() + 5.0
+    while lock_holders(out) and time.monotonic() < deadline:
+        time.sleep(0.05)
+    left = lock_holders(out)
+    for pid in left:
+        os.kill(pid, signal.SIGKILL)
+    time.sleep(0.2 if left else 0.0)
+    return left
 
 
 def untimed(value):
@@ -120,6 +135,7 @@ def main():
     ref_steps["report"] = (ref / "report.md").stat().st_mtime - (ref / "times.json").stat().st_mtime
 
     hit = set()
+    orphans = 0
     log = open(work / "killed.log", "w")
     for target in TARGETS:
         if target in hit:
@@ -140,7 +156,11 @@ def main():
             break
         os.killpg(run.pid, signal.SIGKILL)
         run.wait()
-        stop_lock_holders(out)
+        left = orphans_after_kill(out)
+        if left:
+            print(f"kill_test: pid {left} still held the folder's lock 5 s after the kill",
+                  flush=True)
+            orphans += 1
         at = landed_in(out, keys)
         print(f"kill_test: kill meant for {target} after {delay:.3f} s landed in {at}", flush=True)
         if at != "done":
@@ -151,7 +171,7 @@ def main():
     for target in missed:
         print(f"kill_test: no kill landed in {target} (try another --seed)")
     same = compare(ref, out)
-    return 0 if same and not missed else 1
+    return 0 if same and not missed and not orphans else 1
 
 
 if __name__ == "__main__":

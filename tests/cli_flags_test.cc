@@ -96,5 +96,33 @@ TEST_F(CliFlagsTest, EveryBadValueIsRefusedNamingItsFlag) {
   Sweep("bench tsp --grid 4x4", outputs);
 }
 
+// `next` runs COLMAP on real photos once its options pass, so the sweep
+// above cannot run it; each option the library checks, given a bad value,
+// is refused before any photo is read, naming the flag (it named
+// "NextFlightOptions::target_gsd_m_per_px", and --max-image-size 5 reached
+// COLMAP).
+TEST_F(CliFlagsTest, NextRefusesBadOptionsNamingTheFlag) {
+  const std::string base = "next --photos " + (dir_ / "empty").string() + " --out " +
+                           (dir_ / "next").string();
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {"--gsd -1", "--gsd = -1 must be > 0"},
+      {"--clearance nan", "--clearance = nan must be > 0"},
+      {"--max-flight-time-s 0", "--max-flight-time-s = 0 must be > 0"},
+      {"--free-space-closing 9", "--free-space-closing = 9 must be in [0, 8]"},
+      {"--max-image-size 5", "--max-image-size = 5 must be >= 100 px"},
+      {"--max-features 99", "--max-features = 99 must be >= 100"},
+      {"--colmap-threads 0", "--colmap-threads = 0 must be -1 (all cores) or >= 1"},
+      {"--colmap-threads -2", "--colmap-threads = -2 must be -1 (all cores) or >= 1"}};
+  static const std::regex kInternal(R"(\b[A-Z][A-Za-z]*::|\b[a-z]+_[a-z_]*\b)");
+  for (const auto& [option, message] : cases) {
+    SCOPED_TRACE(option);
+    const CliResult result = RunCli(base + " " + option);
+    EXPECT_EQ(result.exit_code, 1) << result.err;
+    EXPECT_THAT(result.err, ::testing::HasSubstr("scanplan next: error: " + message));
+    EXPECT_FALSE(std::regex_search(result.err, kInternal)) << result.err;
+  }
+  EXPECT_FALSE(fs::exists(dir_ / "next"));  // refused before anything was written
+}
+
 }  // namespace
 }  // namespace scanplan

@@ -36,12 +36,15 @@ TEST_F(CliScanTest, BadOptionsAreNamedBeforeAnythingIsWritten) {
   const CliResult coverage = RunCli("scan --kind block --target-coverage 1.5" + out);
   EXPECT_EQ(coverage.exit_code, 1);
   EXPECT_THAT(coverage.err, HasSubstr("--target-coverage = 1.5 must be in (0, 1]"));
+  const CliResult threads = RunCli("scan --kind block --colmap-threads 0" + out);
+  EXPECT_EQ(threads.exit_code, 1);
+  EXPECT_THAT(threads.err, HasSubstr("--colmap-threads = 0 must be -1 (all cores) or >= 1"));
   const CliResult scene = RunCli("scan --scene " + (dir_ / "none.obj").string() + out);
   EXPECT_EQ(scene.exit_code, 1);
   EXPECT_THAT(scene.err, HasSubstr("none.obj"));
-  // The bundled scene is written for a good start only; nothing of a scan.
-  EXPECT_FALSE(fs::exists(dir_ / "work" / "scan.json"));
-  EXPECT_FALSE(fs::exists(dir_ / "work" / "iter_00"));
+  // The bundled scene is written for a good start only (it was written
+  // before the loop's options were checked): no folder at all.
+  EXPECT_FALSE(fs::exists(dir_ / "work"));
 }
 
 TEST_F(CliScanTest, FlagsReachTheLoopAndAFinishedFolderResumes) {

@@ -49,4 +49,8 @@ Command RegisterExport(CLI::App& app);
 Command RegisterView(CLI::App& app);
 Command RegisterNext(CLI::App& app);
 
+// `--colmap-threads N` of the commands that run COLMAP (recon, scan, next),
+// bound to `threads`: one help text for all three.
+CLI::Option* AddColmapThreadsOption(CLI::App* sub, int* threads);
+
 }  // namespace scanplan::cli

@@ -11,4 +11,13 @@ std::vector<Command> RegisterCommands(CLI::App& app) {
   };
 }
 
+CLI::Option* AddColmapThreadsOption(CLI::App* sub, int* threads) {
+  return sub
+      ->add_option("--colmap-threads", *threads,
+                   "Threads of every COLMAP step: 1 gives the same model, and every mission "
+                   "after it, from the same photos every run; more (-1 = all cores) is faster on "
+                   "many cores, but they then differ slightly from run to run")
+      ->capture_default_str();
+}
+
 }  // namespace scanplan::cli

@@ -14,6 +14,7 @@
 
 #include "cli_parse.h"
 #include "command.h"
+#include "flag_names.h"
 #include "scanplan/pipeline/next_flight.h"
 #include "scanplan/util/progress.h"
 
@@ -77,6 +78,23 @@ Status Run(const NextInputs& args, NextFlightOptions options) {
   return OkStatus();
 }
 
+FlagNames NextFlagNames() {
+  // What the library's messages call this command's flags (flag_names.h).
+  return {{"photos_dir", "--photos"},
+          {"out_dir", "--out"},
+          {"roi", "--roi"},
+          {"target_gsd_m_per_px", "--gsd"},
+          {"clearance_m", "--clearance"},
+          {"home_lat_lon", "--home"},
+          {"formats", "--format"},
+          {"max_flight_time_s", "--max-flight-time-s"},
+          {"free_space: ", ""},
+          {"closing_cells", "--free-space-closing"},
+          {"max_image_size", "--max-image-size"},
+          {"max_num_features", "--max-features"},
+          {"num_threads", "--colmap-threads"}};
+}
+
 }  // namespace
 
 Command RegisterNext(CLI::App& app) {
@@ -118,8 +136,11 @@ Command RegisterNext(CLI::App& app) {
                   "Known free space: closing of the photos' lines of sight, cells of 0.5 m "
                   "(bridges the gaps between rays)")
       ->capture_default_str();
+  AddColmapThreadsOption(sub, &options->colmap_threads);
   sub->add_option("--seed", options->seed, "Seed of the planners")->capture_default_str();
-  return {.name = "next", .app = sub, .run = [args, options] { return Run(*args, *options); }};
+  return {.name = "next",
+          .app = sub,
+          .run = NamingFlags([args, options] { return Run(*args, *options); }, NextFlagNames())};
 }
 
 }  // namespace scanplan::cli

@@ -187,11 +187,7 @@ Command RegisterRecon(CLI::App& app) {
   sub->add_option("--alignment-threshold", args->alignment_threshold_m,
                   "RANSAC inlier distance of the georeferencing, metres (default 0.5, 5 with "
                   "--gps-exif)");
-  sub->add_option("--colmap-threads", args->colmap_threads,
-                  "Threads of every COLMAP step: 1 gives the same model from the same photos "
-                  "every run; more (-1 = all cores) is faster on many cores, but the model then "
-                  "differs slightly from run to run")
-      ->capture_default_str();
+  AddColmapThreadsOption(sub, &args->colmap_threads);
   sub->add_option("--time-limit", args->time_limit_s, "Time limit of each COLMAP command, s")
       ->capture_default_str();
   sub->add_flag("--refine-focal-length", args->refine_focal_length,

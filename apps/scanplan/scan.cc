@@ -7,7 +7,9 @@
 
 #include <cstdio>
 #include <filesystem>
+#include <functional>
 #include <memory>
+#include <optional>
 #include <string>
 
 #include "cli_parse.h"
@@ -50,8 +52,10 @@ Status Run(const ScanInputs& args, ScanOptions options) {
         CheckGsdKeepsClearance(options.camera, options.target_gsd_m_per_px, options.clearance_m));
   }
   // The scene: the given mesh, or the bundled procedural one written into
-  // the work folder once.
+  // the work folder once, after every option is checked (a refused run
+  // leaves no folder behind).
   std::optional<SceneInfo> info;
+  std::function<Status()> write_scene = [] { return OkStatus(); };
   const fs::path sidecar_of_scene = args.scene + ".scene.json";
   if (!args.scene.empty() && fs::exists(sidecar_of_scene)) {
     options.scene = args.scene;
@@ -73,20 +77,26 @@ Status Run(const ScanInputs& args, ScanOptions options) {
     if (!user.ok()) return user.status().WithContext("--scene " + args.scene);
     options.scene = out / "scene" / (fs::path(args.scene).stem().string() + ".obj");
     if (!fs::exists(options.scene)) {
-      RETURN_IF_ERROR(WriteObj(user->mesh, options.scene, ObjWriteOptions{}));
+      write_scene = [mesh = std::move(user->mesh), path = options.scene] {
+        return WriteObj(mesh, path, ObjWriteOptions{});
+      };
     }
     info = SceneInfo{.roi_polygon_xy = user->roi_polygon_xy, .home = user->home};
   } else {
     ASSIGN_OR_RETURN(const SceneKind kind, ParseSceneKind(args.kind));
     options.scene = out / "scene" / (args.kind + ".obj");
     const fs::path sidecar = options.scene.string() + ".scene.json";
-    if (!fs::exists(sidecar)) {
+    if (fs::exists(sidecar)) {
+      ASSIGN_OR_RETURN(SceneInfo read, ReadSceneInfo(sidecar));
+      info = std::move(read);
+    } else {
       ASSIGN_OR_RETURN(Scene scene, BuildScene(kind, SceneOptions{.seed = options.seed}));
-      RETURN_IF_ERROR(WriteObj(scene.mesh, options.scene, ObjWriteOptions{}));
-      RETURN_IF_ERROR(WriteFileAtomically(sidecar, SceneInfoToJson(scene.info)));
+      info = scene.info;
+      write_scene = [scene = std::move(scene), path = options.scene, sidecar]() -> Status {
+        RETURN_IF_ERROR(WriteObj(scene.mesh, path, ObjWriteOptions{}));
+        return WriteFileAtomically(sidecar, SceneInfoToJson(scene.info));
+      };
     }
-    ASSIGN_OR_RETURN(SceneInfo read, ReadSceneInfo(sidecar));
-    info = std::move(read);
   }
   if (!args.roi.empty()) {
     ASSIGN_OR_RETURN(options.roi, ParseRoi(args.roi, "--roi"));
@@ -102,6 +112,8 @@ Status Run(const ScanInputs& args, ScanOptions options) {
   } else {
     return InvalidArgumentError(fmt::format("--home is needed for {}", args.scene));
   }
+  RETURN_IF_ERROR(options.Check());
+  RETURN_IF_ERROR(write_scene());
 
   ASSIGN_OR_RETURN(const ScanResult result, RunScan(options, out));
   std::string table = "iteration  step     seconds\n";  // (r): done by an earlier run
@@ -284,11 +296,7 @@ Command RegisterScan(CLI::App& app) {
   sub->add_option("--max-features", options->recon.max_num_features,
                   "SIFT features per photo (COLMAP)")
       ->capture_default_str();
-  sub->add_option("--colmap-threads", options->recon.colmap.num_threads,
-                  "Threads of every COLMAP step: 1 gives the same model from the same photos "
-                  "every run; more (-1 = all cores) is faster on many cores, but the model (and "
-                  "every mission after it) then differs slightly from run to run")
-      ->capture_default_str();
+  AddColmapThreadsOption(sub, &options->recon.colmap.num_threads);
   sub->add_flag_callback(
       "--colmap-matcher", [options] { options->recon.guided_matching = false; },
       "Match with COLMAP's brute-force matcher, not the pose-guided one (features near "

@@ -72,6 +72,22 @@ Status ReplaceFolder(const fs::path& dir) {
   return OkStatus();
 }
 
+// What the reconstruction of `o`'s photos runs with: structure from motion,
+// georeferenced on the photos' GPS.
+ReconOptions NextReconOptions(const NextFlightOptions& o) {
+  ReconOptions recon{.pose_source = PoseSource::kGpsExif,
+                     .mode = ReconMode::kSfm,
+                     .max_image_size = o.max_image_size,
+                     .max_num_features = o.max_num_features,
+                     // EXIF intrinsics come without distortion: the mapper finds it.
+                     .refine_distortion = true,
+                     .gps_altitude_reference = o.altitude_reference};
+  // Consumer GPS is good to a few metres.
+  recon.alignment.inlier_threshold_m = 5.0;
+  recon.colmap.num_threads = o.colmap_threads;
+  return recon;
+}
+
 }  // namespace
 
 Status NextFlightOptions::Check() const {
@@ -100,6 +116,7 @@ Status NextFlightOptions::Check() const {
   if (formats.empty()) return InvalidArgumentError("NextFlightOptions::formats is empty");
   if (roi) RETURN_IF_ERROR(ValidateRoi(*roi).WithContext("NextFlightOptions::roi"));
   RETURN_IF_ERROR(free_space.Check().WithContext("NextFlightOptions::free_space"));
+  RETURN_IF_ERROR(NextReconOptions(*this).Check());
   return OkStatus();
 }
 
@@ -122,15 +139,7 @@ StatusOr<NextFlightResult> PlanNextFlight(const NextFlightOptions& o,
   ASSIGN_OR_RETURN(const auto first, FirstPhoto(photos));
 
   // ---- Recon: structure from motion, georeferenced on the photos' GPS.
-  ReconOptions recon{.pose_source = PoseSource::kGpsExif,
-                     .mode = ReconMode::kSfm,
-                     .max_image_size = o.max_image_size,
-                     .max_num_features = o.max_num_features,
-                     // EXIF intrinsics come without distortion: the mapper finds it.
-                     .refine_distortion = true,
-                     .gps_altitude_reference = o.altitude_reference};
-  // Consumer GPS is good to a few metres.
-  recon.alignment.inlier_threshold_m = 5.0;
+  const ReconOptions recon = NextReconOptions(o);
   std::error_code error;
   fs::create_directories(o.out_dir, error);
   if (error) {

@@ -66,12 +66,17 @@ struct NextFlightOptions {
   // (recon/ray_free_space.h), eroded 1 m from anything unseen.
   RayFreeSpaceOptions free_space{.erosion_cells = 2};
   // COLMAP's feature extraction: the photos' longer side scaled to this,
-  // pixels; features per photo.
+  // pixels, >= 100; features per photo, >= 100.
   int max_image_size = 1600;
   int max_num_features = 4096;
+  // Threads of every COLMAP step, >= 1 or -1 (all cores): 1 gives the same
+  // model, so the same mission, from the same photos every run
+  // (ReconOptions::colmap).
+  int colmap_threads = 1;
   uint64_t seed = 1;
 
-  // OK, or INVALID_ARGUMENT naming "NextFlightOptions::field = value".
+  // OK, or INVALID_ARGUMENT naming "NextFlightOptions::field = value" (or
+  // the ReconOptions field these set).
   Status Check() const;
 };
 

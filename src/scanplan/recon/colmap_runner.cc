@@ -3,7 +3,7 @@
 #include <fcntl.h>
 #include <fmt/format.h>
 #include <signal.h>
-#include <spawn.h>
+#include <sys/prctl.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -106,10 +106,63 @@ StatusOr<ColmapRunner> ColmapRunner::Create(const ColmapRunnerOptions& options) 
   return ColmapRunner(options, std::move(executable));
 }
 
+namespace {
+
 // A hand-written spawn rather than a library (Boost.Process 1.74 needs
-// Boost.Filesystem and still cannot kill a process group): posix_spawn puts
-// COLMAP in its own process group, so a time limit or a cancel kills it and
-// anything it started, and sends both output streams to the log file.
+// Boost.Filesystem and still cannot kill a process group). fork + exec
+// rather than posix_spawn, which cannot ask for PR_SET_PDEATHSIG: the child
+// gets its own process group, so a time limit, a cancel or Ctrl-C kills it
+// and anything it started, and SIGKILL when scanplan dies, so a SIGKILLed
+// scanplan leaves no COLMAP writing the database. Between fork and exec the
+// child calls only async-signal-safe functions; an exec failure comes back
+// through a close-on-exec pipe.
+StatusOr<pid_t> SpawnInOwnGroup(char* const argv[], char* const envp[], const fs::path& log_path) {
+  int report[2];
+  if (pipe2(report, O_CLOEXEC) != 0) {
+    return UnavailableError(fmt::format("cannot start colmap: pipe: {}", std::strerror(errno)));
+  }
+  const pid_t parent = getpid();
+  const char* log = log_path.c_str();
+  const pid_t pid = fork();
+  if (pid < 0) {
+    const int error = errno;
+    close(report[0]);
+    close(report[1]);
+    return UnavailableError(fmt::format("cannot start colmap: fork: {}", std::strerror(error)));
+  }
+  if (pid == 0) {
+    setpgid(0, 0);
+    prctl(PR_SET_PDEATHSIG, SIGKILL);
+    if (getppid() != parent) _exit(127);  // scanplan died before the line above
+    const int in = open("/dev/null", O_RDONLY);
+    const int out = open(log, O_WRONLY | O_APPEND);
+    if (in >= 0 && out >= 0 && dup2(in, STDIN_FILENO) >= 0 && dup2(out, STDOUT_FILENO) >= 0 &&
+        dup2(out, STDERR_FILENO) >= 0) {
+      execve(argv[0], argv, envp);
+    }
+    const int error = errno;
+    (void)!write(report[1], &error, sizeof(error));
+    _exit(127);
+  }
+  // Also here, so the group exists before anyone signals it, whichever of
+  // the two runs first.
+  setpgid(pid, pid);
+  close(report[1]);
+  int child_error = 0;
+  ssize_t got = 0;
+  while ((got = read(report[0], &child_error, sizeof(child_error))) < 0 && errno == EINTR) {
+  }
+  close(report[0]);
+  if (got > 0) {  // exec did not happen: reap the child and say why
+    while (waitpid(pid, nullptr, 0) < 0 && errno == EINTR) {
+    }
+    return UnavailableError(std::strerror(child_error));
+  }
+  return pid;
+}
+
+}  // namespace
+
 StatusOr<ColmapRun> ColmapRunner::Run(const std::string& command, const ColmapArgs& args,
                                       const ProgressCallback& progress) {
   ColmapRun run{
@@ -138,28 +191,14 @@ StatusOr<ColmapRun> ColmapRunner::Run(const std::string& command, const ColmapAr
   for (std::string& entry : env_storage) envp.push_back(entry.data());
   envp.push_back(nullptr);
 
-  posix_spawn_file_actions_t actions;
-  posix_spawn_file_actions_init(&actions);
-  posix_spawn_file_actions_addopen(&actions, STDIN_FILENO, "/dev/null", O_RDONLY, 0);
-  posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, run.log_path.c_str(),
-                                   O_WRONLY | O_APPEND, 0644);
-  posix_spawn_file_actions_adddup2(&actions, STDOUT_FILENO, STDERR_FILENO);
-  posix_spawnattr_t attributes;
-  posix_spawnattr_init(&attributes);
-  posix_spawnattr_setflags(&attributes, POSIX_SPAWN_SETPGROUP);
-  posix_spawnattr_setpgroup(&attributes, 0);
-
   LogInfo("colmap {} (log {})", command, run.log_path.string());
   Timer timer;
-  pid_t pid = 0;
-  const int spawn_error =
-      posix_spawn(&pid, argv[0], &actions, &attributes, argv.data(), envp.data());
-  posix_spawn_file_actions_destroy(&actions);
-  posix_spawnattr_destroy(&attributes);
-  if (spawn_error != 0) {
+  const StatusOr<pid_t> spawned = SpawnInOwnGroup(argv.data(), envp.data(), run.log_path);
+  if (!spawned.ok()) {
     return UnavailableError(FailureMessage(
-        command, run.log_path, fmt::format("could not start: {}", std::strerror(spawn_error))));
+        command, run.log_path, fmt::format("could not start: {}", spawned.status().message())));
   }
+  const pid_t pid = *spawned;
   // Killed with scanplan on Ctrl-C or SIGTERM (util/interrupt.h).
   const ScopedChildGroup child_group(pid);
 

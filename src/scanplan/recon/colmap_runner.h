@@ -54,7 +54,10 @@ class ColmapRunner {
   // Runs `colmap <command> <args...>`. `progress` is called about every
   // 0.5 s with stage = command, done = elapsed seconds, total = 0 (COLMAP
   // reports no fraction done); returning false kills the child and gives
-  // CANCELLED.
+  // CANCELLED. The child runs in its own process group (killed whole on a
+  // time limit, a cancel, or Ctrl-C and SIGTERM through util/interrupt.h)
+  // and gets SIGKILL when scanplan dies, so a killed run leaves no COLMAP
+  // writing the database.
   // Errors: UNAVAILABLE when it cannot start, exits non-zero or is killed by
   // a signal or runs past the time limit ("ran longer than its time
   // limit"); every message names the command and the log file and quotes the

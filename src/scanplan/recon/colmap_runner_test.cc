@@ -2,8 +2,15 @@
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
+#include <chrono>
 #include <fstream>
+#include <thread>
+
+#include "scanplan/util/process_testing.h"
 
 namespace scanplan {
 namespace {
@@ -106,6 +113,54 @@ TEST_F(ColmapRunnerTest, CancelStopsTheChild) {
   ASSERT_FALSE(run.ok());
   EXPECT_EQ(run.status().code(), StatusCode::kCancelled);
   EXPECT_EQ(calls, 2);
+}
+
+// An executable file that is no program: execve fails in the child, and the
+// error comes back as a failure to start, not as a run that exits 127.
+TEST_F(ColmapRunnerTest, AnExecutableThatCannotRunIsNamedAsNotStarting) {
+  const fs::path path = dir_ / "not_a_program";
+  std::ofstream(path) << std::string("\x7f" "ELF garbage", 12);
+  fs::permissions(path, fs::perms::owner_all);
+  auto runner = ColmapRunner::Create(Options(path));
+  ASSERT_TRUE(runner.ok()) << runner.status().message();
+  const auto run = runner->Run("mapper", {});
+  ASSERT_FALSE(run.ok());
+  EXPECT_EQ(run.status().code(), StatusCode::kUnavailable);
+  EXPECT_THAT(run.status().message(), HasSubstr("colmap mapper could not start: Exec format error"));
+  EXPECT_TRUE(runner->runs().empty());
+}
+
+// A SIGKILLed scanplan (no handler can run) left COLMAP writing the
+// database for minutes, in its own process group. The child now gets
+// SIGKILL when its parent dies.
+TEST_F(ColmapRunnerTest, TheChildDiesWithAKilledParent) {
+  const fs::path pid_file = dir_ / "colmap.pid";
+  const fs::path fake = FakeColmap("echo $$ > " + pid_file.string() + ".part && mv " +
+                                   pid_file.string() + ".part " + pid_file.string() +
+                                   " && exec sleep 30");
+  const pid_t scanplan = ::fork();
+  if (scanplan == 0) {
+    auto runner = ColmapRunner::Create(Options(fake));
+    if (runner.ok()) (void)runner->Run("feature_extractor", {});
+    ::_exit(3);
+  }
+  ASSERT_GT(scanplan, 0);
+  pid_t colmap = 0;
+  for (int i = 0; i < 500 && colmap == 0; ++i) {  // up to 10 s for the child to start
+    std::ifstream(pid_file) >> colmap;
+    if (colmap == 0) std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  ::kill(scanplan, SIGKILL);
+  int status = 0;
+  ::waitpid(scanplan, &status, 0);
+  ASSERT_GT(colmap, 0) << "the fake colmap never wrote " << pid_file;
+  bool ended = false;
+  for (int i = 0; i < 250 && !ended; ++i) {  // up to 5 s; `sleep 30` lasts 30
+    ended = ProcessEnded(colmap);
+    if (!ended) std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  EXPECT_TRUE(ended) << "colmap (pid " << colmap << ") outlived its SIGKILLed parent";
+  if (!ended) ::kill(colmap, SIGKILL);
 }
 
 TEST_F(ColmapRunnerTest, CameraArgsFollowColmapOrder) {

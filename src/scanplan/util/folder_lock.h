@@ -3,7 +3,8 @@
 // One scanplan at a time in a work folder: an exclusive flock(2) on
 // FOLDER/.scanplan.lock, held while the object lives. The lock's file
 // descriptor is inherited by the programs scanplan starts (COLMAP), so a
-// COLMAP orphaned by a killed scanplan still holds it: the next run is
+// COLMAP that outlives its scanplan (the kernel kills it then, see
+// recon/colmap_runner.h, but not in no time) still holds it: the next run is
 // refused instead of opening the database that orphan is writing (two
 // feature extractors on one database end in "SQLite error ... constraint
 // failed").

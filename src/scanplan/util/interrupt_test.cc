@@ -11,19 +11,12 @@
 #include <string>
 #include <thread>
 
+#include "scanplan/util/process_testing.h"
+
 namespace scanplan {
 namespace {
 
 namespace fs = std::filesystem;
-
-// Whether `pid` is gone or a zombie (killed, not yet reaped by its new parent).
-bool Ended(pid_t pid) {
-  if (::kill(pid, 0) != 0) return true;
-  std::ifstream stat("/proc/" + std::to_string(pid) + "/stat");
-  std::string pid_field, name, state;
-  stat >> pid_field >> name >> state;
-  return state == "Z" || state == "X";
-}
 
 // Ctrl-C on a scanplan running COLMAP left COLMAP running (its own process
 // group) and the temporary file in place. With the handlers, SIGINT and
@@ -64,10 +57,10 @@ TEST(InterruptTest, SignalsEndChildGroupsAndRemoveTemporaries) {
     EXPECT_TRUE(WIFSIGNALED(status) && WTERMSIG(status) == signal_number)
         << "the run should die of the signal, status " << status;
     EXPECT_FALSE(fs::exists(temporary));
-    bool ended = Ended(child);
+    bool ended = ProcessEnded(child);
     for (int i = 0; i < 300 && !ended; ++i) {
       std::this_thread::sleep_for(std::chrono::milliseconds(10));
-      ended = Ended(child);
+      ended = ProcessEnded(child);
     }
     EXPECT_TRUE(ended) << "the child group outlived the interrupted run";
     ::kill(child, SIGKILL);
