@@ -102,8 +102,8 @@ TEST_F(CliFlagsTest, EveryBadValueIsRefusedNamingItsFlag) {
 // "NextFlightOptions::target_gsd_m_per_px", and --max-image-size 5 reached
 // COLMAP).
 TEST_F(CliFlagsTest, NextRefusesBadOptionsNamingTheFlag) {
-  const std::string base = "next --photos " + (dir_ / "empty").string() + " --out " +
-                           (dir_ / "next").string();
+  const std::string base =
+      "next --photos " + (dir_ / "empty").string() + " --out " + (dir_ / "next").string();
   const std::vector<std::pair<std::string, std::string>> cases = {
       {"--gsd -1", "--gsd = -1 must be > 0"},
       {"--clearance nan", "--clearance = nan must be > 0"},

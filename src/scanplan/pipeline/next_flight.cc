@@ -13,18 +13,18 @@
 #include "scanplan/flight/flight_zone.h"
 #include "scanplan/geometry/raycaster.h"
 #include "scanplan/geometry/transform.h"
-#include "scanplan/util/folder_lock.h"
-#include "scanplan/util/file_util.h"
 #include "scanplan/io/image_io.h"
+#include "scanplan/io/json_fields.h"
 #include "scanplan/io/mesh_io.h"
 #include "scanplan/io/mission.h"
 #include "scanplan/mission/view_mission.h"
 #include "scanplan/pipeline/planning_space.h"
+#include "scanplan/util/file_util.h"
+#include "scanplan/util/folder_lock.h"
 #include "scanplan/util/log.h"
 #include "scanplan/util/timer.h"
 #include "scanplan/viewpoints/plan_views.h"
 #include "scanplan/viewpoints/view_plan.h"
-#include "scanplan/io/json_fields.h"
 
 namespace scanplan {
 namespace {

@@ -119,14 +119,15 @@ TEST_F(ColmapRunnerTest, CancelStopsTheChild) {
 // error comes back as a failure to start, not as a run that exits 127.
 TEST_F(ColmapRunnerTest, AnExecutableThatCannotRunIsNamedAsNotStarting) {
   const fs::path path = dir_ / "not_a_program";
-  std::ofstream(path) << std::string("\x7f" "ELF garbage", 12);
+  std::ofstream(path) << std::string(1, '\x7f') + "ELF garbage";
   fs::permissions(path, fs::perms::owner_all);
   auto runner = ColmapRunner::Create(Options(path));
   ASSERT_TRUE(runner.ok()) << runner.status().message();
   const auto run = runner->Run("mapper", {});
   ASSERT_FALSE(run.ok());
   EXPECT_EQ(run.status().code(), StatusCode::kUnavailable);
-  EXPECT_THAT(run.status().message(), HasSubstr("colmap mapper could not start: Exec format error"));
+  EXPECT_THAT(run.status().message(),
+              HasSubstr("colmap mapper could not start: Exec format error"));
   EXPECT_TRUE(runner->runs().empty());
 }
 
@@ -135,9 +136,9 @@ TEST_F(ColmapRunnerTest, AnExecutableThatCannotRunIsNamedAsNotStarting) {
 // SIGKILL when its parent dies.
 TEST_F(ColmapRunnerTest, TheChildDiesWithAKilledParent) {
   const fs::path pid_file = dir_ / "colmap.pid";
-  const fs::path fake = FakeColmap("echo $$ > " + pid_file.string() + ".part && mv " +
-                                   pid_file.string() + ".part " + pid_file.string() +
-                                   " && exec sleep 30");
+  const fs::path fake =
+      FakeColmap("echo $$ > " + pid_file.string() + ".part && mv " + pid_file.string() + ".part " +
+                 pid_file.string() + " && exec sleep 30");
   const pid_t scanplan = ::fork();
   if (scanplan == 0) {
     auto runner = ColmapRunner::Create(Options(fake));
