@@ -27,3 +27,18 @@ foreach(source IN LISTS cross_tests)
   target_compile_definitions(${name} PRIVATE SCANPLAN_CLI="$<TARGET_FILE:scanplan>"
                                            SCANPLAN_VERSION_FOR_TESTS="${PROJECT_VERSION}")
 endforeach()
+
+# The end-to-end test's three parts (scan_loop_e2e_test.cc): the
+# uninterrupted scan sets up the work folder that the killed-and-resumed run
+# and the QGroundControl-like baseline copy, so CTest runs it first and those
+# two after it, in parallel. gtest_discover_tests names the tests only when
+# CTest starts, so their fixture properties come from a file CTest reads
+# after its list (an unknown name there is an error, not a silent skip).
+set(e2e_fixtures "${CMAKE_CURRENT_BINARY_DIR}/scan_loop_e2e_fixtures.cmake")
+file(WRITE "${e2e_fixtures}"
+  "set_tests_properties(ScanLoopE2eTest.UninterruptedRunImprovesCoverageSafely\n"
+  "  PROPERTIES FIXTURES_SETUP scan_loop_e2e)\n"
+  "set_tests_properties(ScanLoopE2eTest.AKilledRunResumesToTheSameFiles\n"
+  "  ScanLoopE2eTest.TheQGroundControlLikeBaselineOverTheFinishedFolder\n"
+  "  PROPERTIES FIXTURES_REQUIRED scan_loop_e2e)\n")
+set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES "${e2e_fixtures}")

@@ -1,24 +1,28 @@
 // The scan loop end to end on the bundled block scene, small enough for CI
 // (320 x 240 photos, 512 features, a 6 cm target GSD, one iteration after
-// the survey): the loop's figures, its report, every flight keeping the
-// clearance, a run killed after a step and resumed giving the same files as
-// an uninterrupted one, and the QGroundControl-like baseline over the
-// finished folder.
+// the survey), in three tests that CTest runs as a fixture
+// (tests/CMakeLists.txt): the uninterrupted run (the loop's figures, its
+// report, every flight keeping the clearance) writes a work folder that the
+// other two, run in parallel after it, copy: a run killed after each step
+// and resumed giving the same files, and the QGroundControl-like baseline
+// over the finished folder. The folder stays in the build tree
+// (SCANPLAN_BINARY_DIR/scan_loop_e2e; a part that passed removes its own
+// copies), so each part also runs alone with `ctest -R` (CTest runs the
+// uninterrupted one first).
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
-#include <unistd.h>
 
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
-#include "scanplan/util/file_util.h"
 #include "scanplan/io/obj_writer.h"
 #include "scanplan/pipeline/scan_loop.h"
 #include "scanplan/pipeline/scan_view.h"
 #include "scanplan/sim/scenes.h"
+#include "scanplan/util/file_util.h"
 
 namespace scanplan {
 namespace {
@@ -35,18 +39,12 @@ std::string Slurp(const fs::path& path) {
 class ScanLoopE2eTest : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
-    // One folder per process: a Release and a sanitizer build may run at once.
-    dir_ = new fs::path(fs::temp_directory_path() /
-                        ("scanplan_scan_loop_e2e_" + std::to_string(::getpid())));
-    fs::remove_all(*dir_);
-    fs::create_directories(*dir_);
-    StatusOr<Scene> scene = BuildScene(SceneKind::kBlock, SceneOptions{.seed = 1});
-    ASSERT_TRUE(scene.ok()) << scene.status().ToString();
-    ASSERT_TRUE(WriteObj(scene->mesh, *dir_ / "block.obj", ObjWriteOptions{}).ok());
+    scene_ = new StatusOr<Scene>(BuildScene(SceneKind::kBlock, SceneOptions{.seed = 1}));
+    ASSERT_TRUE(scene_->ok()) << scene_->status().ToString();
     options_ = new ScanOptions;
-    options_->scene = *dir_ / "block.obj";
-    options_->roi.vertices = scene->info.roi_polygon_xy;
-    options_->home = scene->info.home;
+    options_->scene = Dir() / "block.obj";
+    options_->roi.vertices = (*scene_)->info.roi_polygon_xy;
+    options_->home = (*scene_)->info.home;
     options_->camera = Camera{CameraModelId::kPinhole, 320, 240, {277.1, 277.1, 160, 120}};
     options_->survey.altitude_m = 28.0;
     options_->survey.front_overlap = 0.75;
@@ -63,19 +61,40 @@ class ScanLoopE2eTest : public ::testing::Test {
     options_->free_space.erosion_cells = 1;
   }
   static void TearDownTestSuite() {
-    fs::remove_all(*dir_);
-    delete dir_;
+    delete scene_;
     delete options_;
   }
-  static fs::path* dir_;
+
+  // One folder per build (a Release and a sanitizer build may run at once):
+  // the scene, the uninterrupted run's "whole", and one folder per part.
+  static fs::path Dir() { return fs::path(SCANPLAN_BINARY_DIR) / "scan_loop_e2e"; }
+
+  // A copy of the uninterrupted run's folder for a part to run on, at `name`
+  // (replaced); fails when the uninterrupted part has not run.
+  static fs::path CopyOfWhole(const std::string& name) {
+    const fs::path copy = Dir() / name;
+    fs::remove_all(copy);
+    if (!fs::exists(Dir() / "whole" / "report.json")) {
+      ADD_FAILURE() << Dir() / "whole"
+                    << " holds no finished scan: run "
+                    << "ScanLoopE2eTest.UninterruptedRunImprovesCoverageSafely first (CTest does)";
+      return copy;
+    }
+    fs::copy(Dir() / "whole", copy, fs::copy_options::recursive);
+    return copy;
+  }
+
+  static StatusOr<Scene>* scene_;
   static ScanOptions* options_;
 };
-fs::path* ScanLoopE2eTest::dir_ = nullptr;
+StatusOr<Scene>* ScanLoopE2eTest::scene_ = nullptr;
 ScanOptions* ScanLoopE2eTest::options_ = nullptr;
 
-TEST_F(ScanLoopE2eTest, ImprovesCoverageSafelyAndResumesToTheSameFiles) {
-  // The uninterrupted run.
-  const fs::path whole = *dir_ / "whole";
+TEST_F(ScanLoopE2eTest, UninterruptedRunImprovesCoverageSafely) {
+  fs::remove_all(Dir());
+  fs::create_directories(Dir());
+  ASSERT_TRUE(WriteObj((*scene_)->mesh, options_->scene, ObjWriteOptions{}).ok());
+  const fs::path whole = Dir() / "whole";
   StatusOr<ScanResult> result = RunScan(*options_, whole);
   ASSERT_TRUE(result.ok()) << result.status().ToString();
   ASSERT_EQ(result->per_iteration.size(), 2u);
@@ -128,9 +147,21 @@ TEST_F(ScanLoopE2eTest, ImprovesCoverageSafelyAndResumesToTheSameFiles) {
 
   // The viewer shows the loop's figure: the same function, the same
   // options, the reachable test included.
-  const StatusOr<ScanViewSummary> page = WriteScanView(whole, *dir_ / "page", ScanViewOptions{});
+  const StatusOr<ScanViewSummary> page = WriteScanView(whole, Dir() / "page", ScanViewOptions{});
   ASSERT_TRUE(page.ok()) << page.status().ToString();
   EXPECT_EQ(page->covered_of_coverable, first.covered_of_coverable);
+}
+
+TEST_F(ScanLoopE2eTest, AKilledRunResumesToTheSameFiles) {
+  // The uninterrupted run's figures, read back by a run over a copy of its
+  // finished folder, which does nothing again.
+  const fs::path whole = CopyOfWhole("finished");
+  ASSERT_FALSE(::testing::Test::HasFailure());
+  StatusOr<ScanResult> result = RunScan(*options_, whole);
+  ASSERT_TRUE(result.ok()) << result.status().ToString();
+  for (const ScanStepTime& t : result->times) EXPECT_TRUE(t.resumed) << t.iteration << t.step;
+  ASSERT_EQ(result->per_iteration.size(), 2u);
+  const ScanIteration& first = result->per_iteration[1];
 
   // A kill after the survey's reconstruction, then after each step of
   // iteration 1 in turn: the work folder as the killed process left it
@@ -139,8 +170,8 @@ TEST_F(ScanLoopE2eTest, ImprovesCoverageSafelyAndResumesToTheSameFiles) {
   // bit-reproducible from run to run (point counts differ by a few), so the
   // kills come before the reconstruction the next steps read, and the files
   // compared are those computed from the same inputs.
-  const fs::path killed = *dir_ / "killed";
-  fs::copy(whole, killed, fs::copy_options::recursive);
+  const fs::path killed = CopyOfWhole("killed");
+  ASSERT_FALSE(::testing::Test::HasFailure());
   for (const char* gone : {"iter_01/views.json", "iter_01/mission.json", "iter_01/flight",
                            "iter_01/poses", "iter_01/recon", "iter_01/eval.json",
                            "iter_01/report.json", "report.json", "report.md", "figures"}) {
@@ -190,12 +221,15 @@ TEST_F(ScanLoopE2eTest, ImprovesCoverageSafelyAndResumesToTheSameFiles) {
   EXPECT_EQ(resumed->photos, result->photos);
   ASSERT_EQ(resumed->per_iteration.size(), 2u);
   EXPECT_NEAR(resumed->per_iteration[1].covered_of_coverable, first.covered_of_coverable, 1e-12);
+  if (!HasFailure()) {  // a failed part keeps its folders to look at
+    fs::remove_all(whole);
+    fs::remove_all(killed);
+  }
+}
 
-  // A third run over the finished folder does nothing again.
-  StatusOr<ScanResult> again = RunScan(*options_, whole);
-  ASSERT_TRUE(again.ok());
-  for (const ScanStepTime& t : again->times) EXPECT_TRUE(t.resumed) << t.iteration << t.step;
-
+TEST_F(ScanLoopE2eTest, TheQGroundControlLikeBaselineOverTheFinishedFolder) {
+  const fs::path whole = CopyOfWhole("qgc");
+  ASSERT_FALSE(::testing::Test::HasFailure());
   // The QGroundControl-like baseline over the finished folder, first flown
   // and measured without COLMAP (--no-baseline-recon).
   ScanOptions baseline = *options_;
@@ -204,6 +238,9 @@ TEST_F(ScanLoopE2eTest, ImprovesCoverageSafelyAndResumesToTheSameFiles) {
   StatusOr<ScanResult> flown = RunScan(baseline, whole);
   ASSERT_TRUE(flown.ok()) << flown.status().ToString();
   ASSERT_TRUE(flown->baseline_qgc.has_value()) << flown->baseline_error.ToString();
+  ASSERT_EQ(flown->per_iteration.size(), 2u);
+  const ScanIteration& survey = flown->per_iteration[0];
+  const ScanIteration& first = flown->per_iteration[1];
   const ScanIteration qgc = *flown->baseline_qgc;
   EXPECT_FALSE(qgc.reconstructed);
   EXPECT_FALSE(fs::exists(whole / "baseline_qgc" / "recon"));
@@ -233,6 +270,7 @@ TEST_F(ScanLoopE2eTest, ImprovesCoverageSafelyAndResumesToTheSameFiles) {
   EXPECT_EQ(rebuilt->baseline_qgc->covered_of_coverable, qgc.covered_of_coverable);
   EXPECT_THAT(Slurp(whole / "report.md"),
               ::testing::Not(::testing::HasSubstr("not reconstructed")));
+  if (!HasFailure()) fs::remove_all(whole);
 }
 
 }  // namespace
