@@ -138,6 +138,8 @@ StatusOr<pid_t> SpawnInOwnGroup(char* const argv[], char* const envp[], const fs
     const int out = open(log, O_WRONLY | O_APPEND);
     if (in >= 0 && out >= 0 && dup2(in, STDIN_FILENO) >= 0 && dup2(out, STDOUT_FILENO) >= 0 &&
         dup2(out, STDERR_FILENO) >= 0) {
+      if (in > STDERR_FILENO) close(in);
+      if (out > STDERR_FILENO) close(out);
       execve(argv[0], argv, envp);
     }
     const int error = errno;
