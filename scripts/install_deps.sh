@@ -8,8 +8,9 @@ cd "$(dirname "$0")/.."
 packages=(
   # toolchain
   build-essential cmake ninja-build pkg-config git
-  # the sanitizer and fuzzing build (scripts/build.sh --sanitize, scripts/fuzz.sh)
-  clang-14 libclang-rt-14-dev libomp-14-dev
+  # the sanitizer and fuzzing build (scripts/build.sh --sanitize, scripts/fuzz.sh);
+  # CI's format check (scripts/check_format.sh)
+  clang-14 libclang-rt-14-dev libomp-14-dev clang-format
   # test and benchmark
   libgtest-dev libgmock-dev libbenchmark-dev
   # core libraries (see DESIGN.md "Chosen dependencies")

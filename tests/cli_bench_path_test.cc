@@ -98,9 +98,9 @@ TEST_F(CliBenchPathTest, AWalledInGoalStopsAtTheExpansionLimit) {
   const CliResult whole = RunCli("bench path " + map.string() + " " + scen.string() + " --json");
   ASSERT_EQ(whole.exit_code, 0) << whole.err;
   EXPECT_EQ(nlohmann::json::parse(whole.out)["mismatches"], 1);
-  EXPECT_EQ(RunCli("bench path " + map.string() + " " + scen.string() + " --max-expansions 0")
-                .exit_code,
-            1);
+  EXPECT_EQ(
+      RunCli("bench path " + map.string() + " " + scen.string() + " --max-expansions 0").exit_code,
+      1);
 }
 
 }  // namespace

@@ -212,8 +212,8 @@ Status Run(const ViewsArgs& args) {
     std::error_code error;
     fs::create_directories(out.parent_path(), error);
     if (error) {
-      return FailedPreconditionError(fmt::format("--out {}: cannot create its folder: {}",
-                                                 out.string(), error.message()));
+      return FailedPreconditionError(
+          fmt::format("--out {}: cannot create its folder: {}", out.string(), error.message()));
     }
   }
   if (!result.inspection.positions.empty()) {

@@ -168,7 +168,9 @@ TEST(TargetsFromPointCloudTest, BadInputIsAnError) {
 
   targets = TargetsFromPointCloud(cloud, 9, Eigen::Vector3d::Zero());
   EXPECT_EQ(targets.status().code(), StatusCode::kInvalidArgument);
-  EXPECT_THAT(targets.status().message(), HasSubstr("the point cloud has 9 points: a surface's normals and areas are estimated from each point's 9 nearest neighbours, so it needs at least 10"));
+  EXPECT_THAT(targets.status().message(),
+              HasSubstr("the point cloud has 9 points: a surface's normals and areas are estimated "
+                        "from each point's 9 nearest neighbours, so it needs at least 10"));
 
   targets = TargetsFromPointCloud(cloud, 3,
                                   Eigen::Vector3d(0, std::numeric_limits<double>::quiet_NaN(), 0));

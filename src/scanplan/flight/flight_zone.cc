@@ -109,11 +109,11 @@ StatusOr<FlightZone> FlightZone::Build(const RayCaster& caster, const FlightRegi
   for (int a = 0; a < 3; ++a) {
     const double cells = std::max(1.0, std::ceil(extent[a] / res));
     if (cells > 2e9) {
-      return InvalidArgumentError(fmt::format(
-          "FlightZone: the zone is {:.4g} m along {} ({}), {:.4g} cells; raise "
-          "FlightZoneOptions::resolution_m = {} or shrink it",
-          extent[a], a == 2 ? "z" : (a == 0 ? "x" : "y"),
-          a == 2 ? "z_min_m to z_max_m" : "the ROI", cells, res));
+      return InvalidArgumentError(
+          fmt::format("FlightZone: the zone is {:.4g} m along {} ({}), {:.4g} cells; raise "
+                      "FlightZoneOptions::resolution_m = {} or shrink it",
+                      extent[a], a == 2 ? "z" : (a == 0 ? "x" : "y"),
+                      a == 2 ? "z_min_m to z_max_m" : "the ROI", cells, res));
     }
     dims[a] = static_cast<int>(cells);
   }
@@ -259,8 +259,8 @@ bool FlightZone::SegmentAllowed(const Eigen::Vector3d& p, const Eigen::Vector3d&
     // An end point's cell may lie outside the grid (CellHolds): then there
     // is no clear_ entry (UBSan found the read before the grid) and the exact
     // test decides.
-    all_clear = all_clear && ok && grid_.InBounds(c) &&
-                clear_[static_cast<size_t>(grid_.Index(c))] != 0;
+    all_clear =
+        all_clear && ok && grid_.InBounds(c) && clear_[static_cast<size_t>(grid_.Index(c))] != 0;
     return ok;
   });
   // The segment lies in the cells it touches; when each of them is wholly

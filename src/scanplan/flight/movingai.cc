@@ -4,8 +4,8 @@
 
 #include <charconv>
 #include <cmath>
-#include <sstream>
 #include <limits>
+#include <sstream>
 #include <string_view>
 
 #include "scanplan/util/file_util.h"
@@ -64,15 +64,14 @@ StatusOr<VoxelGrid> ReadMovingAiMap(const std::filesystem::path& path) {
     return LineError(path, l,
                      fmt::format("expected the header \"voxel W H D\", found \"{}\"", lines[l]));
   }
-  if ((dims.array() < 1).any() ||
-      int64_t{dims.x()} * dims.y() * dims.z() > kMaxMovingAiCells) {
-    return LineError(path, l,
-                     fmt::format("map size {} x {} x {}: each must be >= 1 and the product at "
-                                 "most {} cells (a search needs about 17 bytes a cell: {:.1f} GB "
-                                 "for this map)",
-                                 dims.x(), dims.y(), dims.z(), kMaxMovingAiCells,
-                                 17e-9 * std::max<double>(1.0, double(dims.x()) * dims.y() *
-                                                                   dims.z())));
+  if ((dims.array() < 1).any() || int64_t{dims.x()} * dims.y() * dims.z() > kMaxMovingAiCells) {
+    return LineError(
+        path, l,
+        fmt::format("map size {} x {} x {}: each must be >= 1 and the product at "
+                    "most {} cells (a search needs about 17 bytes a cell: {:.1f} GB "
+                    "for this map)",
+                    dims.x(), dims.y(), dims.z(), kMaxMovingAiCells,
+                    17e-9 * std::max<double>(1.0, double(dims.x()) * dims.y() * dims.z())));
   }
   ASSIGN_OR_RETURN(VoxelGrid grid,
                    VoxelGrid::Create(dims, Eigen::Vector3d::Constant(-0.5), 1.0, VoxelGrid::kFree));

@@ -195,8 +195,9 @@ Status Camera::Validate() const {
         static_cast<int>(model)));
   }
   if (width <= 0 || height <= 0 || width > kMaxImageSidePx || height > kMaxImageSidePx) {
-    return InvalidArgumentError(fmt::format("camera {}: image size {}x{} must be in 1..{} pixels a side",
-                                            info->name, width, height, kMaxImageSidePx));
+    return InvalidArgumentError(
+        fmt::format("camera {}: image size {}x{} must be in 1..{} pixels a side", info->name, width,
+                    height, kMaxImageSidePx));
   }
   if (static_cast<int>(params.size()) != info->num_params) {
     return InvalidArgumentError(fmt::format("camera model {} takes {} parameters ({}), got {}",

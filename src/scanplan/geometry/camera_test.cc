@@ -205,7 +205,8 @@ TEST(CameraTest, CreateRejectsAFieldOfViewNoDroneCameraHas) {
   StatusOr<Camera> camera =
       Camera::Create(CameraModelId::kPinhole, 640, 480, {1e-320, 1e-320, 320, 240});
   ASSERT_FALSE(camera.ok());
-  EXPECT_THAT(camera.status().message(), HasSubstr("pixels gives a 180 degree field of view across 640 pixels"));
+  EXPECT_THAT(camera.status().message(),
+              HasSubstr("pixels gives a 180 degree field of view across 640 pixels"));
   EXPECT_THAT(camera.status().message(), HasSubstr("must be 0.5 to 170 degrees"));
   // 640 / 2 / tan(85 deg) = 28.0 px and 640 / 2 / tan(0.25 deg) = 73,339 px are the limits.
   EXPECT_THAT(camera.status().message(), HasSubstr("(focal length 28 to 7.334e+04 pixels)"));
@@ -239,7 +240,8 @@ TEST(CameraTest, CreateRejectsZeroSize) {
   StatusOr<Camera> camera = Camera::Create(CameraModelId::kPinhole, 0, 480, {500, 500, 320, 240});
   ASSERT_FALSE(camera.ok());
   EXPECT_EQ(camera.status().code(), StatusCode::kInvalidArgument);
-  EXPECT_THAT(camera.status().message(), HasSubstr("image size 0x480 must be in 1..50000 pixels a side"));
+  EXPECT_THAT(camera.status().message(),
+              HasSubstr("image size 0x480 must be in 1..50000 pixels a side"));
 
   camera = Camera::Create(CameraModelId::kPinhole, 640, -1, {500, 500, 320, 240});
   ASSERT_FALSE(camera.ok());

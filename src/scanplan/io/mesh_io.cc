@@ -430,7 +430,6 @@ class PlyBuilder {
   std::vector<size_t> face_of_triangle_;
 };
 
-
 // A PLY list value as a vertex index: a whole number within int64 (AddFace
 // then checks it against the vertex count), else nullopt, where the cast
 // would be undefined (an ASCII index of 1e85, fuzz_mesh_other).
@@ -611,8 +610,8 @@ Status ReadPlyBinaryBody(const fs::path& path, const std::vector<uint8_t>& bytes
             const double value = LoadPly(data + pos + k * item_size, property.type, swap);
             const std::optional<int64_t> index = AsVertexIndex(value);
             if (!index) {
-              return DataLossError(fmt::format("{}: {} {}: {} is not a vertex index", name,
-                                               element.name, i, value));
+              return DataLossError(
+                  fmt::format("{}: {} {}: {} is not a vertex index", name, element.name, i, value));
             }
             corners.push_back(*index);
           }

@@ -672,8 +672,8 @@ TEST_F(MeshIoTest, ContentThatIsNotItsExtensionsFormatIsRefused) {
   for (const char* name : {"stray.gltf", "stray.glb"}) {
     const Status status = ReadMesh(Write(name, not_gltf)).status();
     EXPECT_EQ(status.code(), StatusCode::kDataLoss) << name;
-    EXPECT_THAT(status.message(), HasSubstr(std::string(name) +
-                                            ": cannot read the mesh: the content is not glTF"));
+    EXPECT_THAT(status.message(),
+                HasSubstr(std::string(name) + ": cannot read the mesh: the content is not glTF"));
   }
 }
 

@@ -8,8 +8,8 @@
 #include <utility>
 
 #include "scanplan/geometry/geodesy.h"
-#include "scanplan/mission/export_geo.h"
 #include "scanplan/io/json_fields.h"
+#include "scanplan/mission/export_geo.h"
 
 namespace scanplan {
 

@@ -16,8 +16,8 @@
 #include <array>
 #include <nlohmann/json.hpp>
 
-#include "scanplan/mission/export_geo.h"
 #include "scanplan/io/json_fields.h"
+#include "scanplan/mission/export_geo.h"
 
 namespace scanplan::export_internal {
 namespace {
@@ -188,7 +188,8 @@ StatusOr<ExportResult> ExportGeoJson(const GeoMission& geo, std::string_view ste
   json["scanplan"] = options.provenance;  // a foreign member (RFC 7946 6.1)
   json["features"] = std::move(features);
   ExportResult result;
-  result.files.push_back({.name = fmt::format("{}.geojson", stem), .bytes = JsonText(json, 1) + "\n"});
+  result.files.push_back(
+      {.name = fmt::format("{}.geojson", stem), .bytes = JsonText(json, 1) + "\n"});
   return result;
 }
 

@@ -36,8 +36,8 @@
 #include <limits>
 #include <nlohmann/json.hpp>
 
-#include "scanplan/mission/export_geo.h"
 #include "scanplan/io/json_fields.h"
+#include "scanplan/mission/export_geo.h"
 
 namespace scanplan::export_internal {
 namespace {

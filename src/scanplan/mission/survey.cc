@@ -323,9 +323,9 @@ Status SurveyOptions::Check() const {
   }
   if (!std::isfinite(ground_height_m)) return NotFinite("ground_height_m", ground_height_m);
   if (std::abs(ground_height_m) > 10000.0) {
-    return InvalidArgumentError(fmt::format(
-        "SurveyOptions::ground_height_m = {} m is not a ground height (|h| <= 10 km)",
-        ground_height_m));
+    return InvalidArgumentError(
+        fmt::format("SurveyOptions::ground_height_m = {} m is not a ground height (|h| <= 10 km)",
+                    ground_height_m));
   }
   if (!(speed_mps > 0.0 && std::isfinite(speed_mps))) {
     return InvalidArgumentError(

@@ -15,7 +15,6 @@
 #include "scanplan/flight/flight_zone.h"
 #include "scanplan/geometry/polygon.h"
 #include "scanplan/geometry/raycaster.h"
-#include "scanplan/util/file_util.h"
 #include "scanplan/io/json_fields.h"
 #include "scanplan/io/mesh_io.h"
 #include "scanplan/io/mission.h"
@@ -25,6 +24,7 @@
 #include "scanplan/pipeline/scan_loop.h"
 #include "scanplan/sim/flight_check.h"
 #include "scanplan/sim/fly.h"
+#include "scanplan/util/file_util.h"
 #include "scanplan/util/log.h"
 
 namespace scanplan {

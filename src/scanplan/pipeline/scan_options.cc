@@ -8,8 +8,8 @@
 #include <system_error>
 #include <utility>
 
-#include "scanplan/util/file_util.h"
 #include "scanplan/io/json_fields.h"
+#include "scanplan/util/file_util.h"
 
 namespace scanplan {
 namespace {

@@ -14,9 +14,9 @@
 #include "scanplan/eval/coverage.h"
 #include "scanplan/eval/figures.h"
 #include "scanplan/io/colmap_model.h"
-#include "scanplan/util/file_util.h"
 #include "scanplan/io/image_io.h"
 #include "scanplan/io/mission.h"
+#include "scanplan/util/file_util.h"
 
 namespace scanplan {
 namespace {

@@ -18,7 +18,6 @@
 #include "scanplan/flight/flight_time.h"
 #include "scanplan/geometry/drone_pose.h"
 #include "scanplan/geometry/polygon.h"
-#include "scanplan/util/file_util.h"
 #include "scanplan/io/json_fields.h"
 #include "scanplan/io/mesh_io.h"
 #include "scanplan/mission/mission_time.h"
@@ -27,6 +26,7 @@
 #include "scanplan/recon/reconstruct.h"
 #include "scanplan/sim/flight_check.h"
 #include "scanplan/sim/fly.h"
+#include "scanplan/util/file_util.h"
 #include "scanplan/util/log.h"
 #include "scanplan/viewpoints/plan_views.h"
 

@@ -19,7 +19,6 @@
 #include "scanplan/geometry/polygon.h"
 #include "scanplan/geometry/raycaster.h"
 #include "scanplan/io/colmap_model.h"
-#include "scanplan/util/file_util.h"
 #include "scanplan/io/image_io.h"
 #include "scanplan/io/json_fields.h"
 #include "scanplan/io/mesh_io.h"
@@ -27,6 +26,7 @@
 #include "scanplan/pipeline/scan_coverage.h"
 #include "scanplan/pipeline/scan_options.h"
 #include "scanplan/pipeline/scan_steps.h"
+#include "scanplan/util/file_util.h"
 #include "scanplan/viewpoints/view_plan.h"
 
 namespace scanplan {

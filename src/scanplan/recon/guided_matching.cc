@@ -8,8 +8,8 @@
 #include <limits>
 #include <numbers>
 
-#include "scanplan/util/file_util.h"
 #include "scanplan/recon/pair_selection.h"
+#include "scanplan/util/file_util.h"
 
 namespace scanplan {
 namespace {

@@ -13,8 +13,8 @@
 
 #include "scanplan/geometry/fibonacci.h"
 #include "scanplan/io/colmap_model.h"
-#include "scanplan/util/file_util.h"
 #include "scanplan/io/mesh_io.h"
+#include "scanplan/util/file_util.h"
 #include "scanplan/util/log.h"
 #include "scanplan/util/random.h"
 

@@ -13,14 +13,14 @@
 #include "scanplan/geometry/raycaster.h"
 #include "scanplan/geometry/sampling.h"
 #include "scanplan/io/exif.h"
-#include "scanplan/util/file_util.h"
 #include "scanplan/io/image_io.h"
+#include "scanplan/io/json_fields.h"
 #include "scanplan/io/mesh_io.h"
 #include "scanplan/recon/colmap_database.h"
 #include "scanplan/recon/free_space.h"
+#include "scanplan/util/file_util.h"
 #include "scanplan/util/log.h"
 #include "scanplan/util/timer.h"
-#include "scanplan/io/json_fields.h"
 
 namespace scanplan {
 namespace {

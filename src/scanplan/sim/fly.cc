@@ -4,8 +4,8 @@
 
 #include <cctype>
 
-#include "scanplan/util/file_util.h"
 #include "scanplan/io/json_fields.h"
+#include "scanplan/util/file_util.h"
 #include "scanplan/util/log.h"
 
 namespace scanplan {

@@ -16,8 +16,8 @@
 #include <system_error>
 #include <utility>
 
-#include "scanplan/util/file_util.h"
 #include "scanplan/io/image_io.h"
+#include "scanplan/util/file_util.h"
 #include "scanplan/util/timer.h"
 
 namespace scanplan {

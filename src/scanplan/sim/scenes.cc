@@ -7,11 +7,11 @@
 #include <nlohmann/json.hpp>
 #include <set>
 
-#include "scanplan/util/file_util.h"
+#include "scanplan/io/json_fields.h"
 #include "scanplan/sim/procedural_texture.h"
 #include "scanplan/sim/scene_builder.h"
+#include "scanplan/util/file_util.h"
 #include "scanplan/util/random.h"
-#include "scanplan/io/json_fields.h"
 
 namespace scanplan {
 namespace {

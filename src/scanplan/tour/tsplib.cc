@@ -332,9 +332,8 @@ StatusOr<TsplibInstance> ParseTsplib(std::string_view text, std::string_view fil
             line_number, value));
       }
     } else if (key == "DIMENSION") {
-      ASSIGN_OR_RETURN(dimension,
-                       ParseDimension(value, file, line_number, kMaxTsplibDimension,
-                                      " (the cost matrix is dense: n^2 doubles)"));
+      ASSIGN_OR_RETURN(dimension, ParseDimension(value, file, line_number, kMaxTsplibDimension,
+                                                 " (the cost matrix is dense: n^2 doubles)"));
     } else if (key == "EDGE_WEIGHT_TYPE") {
       if (value == "EUC_2D") {
         type = TsplibEdgeWeightType::kEuc2d;
@@ -382,8 +381,8 @@ StatusOr<TsplibInstance> ParseTsplib(std::string_view text, std::string_view fil
       }
       weights_line = line_number;
       std::vector<int> number_lines;
-      RETURN_IF_ERROR(ReadNumbers(lines, file, "EDGE_WEIGHT_SECTION",
-                                  CellCount(*format, dimension), weights, number_lines));
+      RETURN_IF_ERROR(ReadNumbers(lines, file, "EDGE_WEIGHT_SECTION", CellCount(*format, dimension),
+                                  weights, number_lines));
       for (size_t k = 0; k < weights.size(); ++k) {
         if (weights[k] < 0) {
           return InvalidArgumentError(

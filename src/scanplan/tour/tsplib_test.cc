@@ -183,7 +183,8 @@ TEST(TsplibTest, BadFilesNameFileAndLine) {
        StatusCode::kDataLoss, "b.tsp:7: node 2 has the coordinate (0, -1e300)"},
       {head + "EDGE_WEIGHT_TYPE : EXPLICIT\nEDGE_WEIGHT_FORMAT : UPPER_ROW\nEDGE_WEIGHT_SECTION\n"
               "1 2e9 3\n",
-       StatusCode::kInvalidArgument, "b.tsp:7: edge weight 2000000000 is not a number of at most 1e+09"},
+       StatusCode::kInvalidArgument,
+       "b.tsp:7: edge weight 2000000000 is not a number of at most 1e+09"},
   };
   for (const BadCase& bad : cases) {
     SCOPED_TRACE(bad.text);

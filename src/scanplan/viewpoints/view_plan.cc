@@ -4,8 +4,8 @@
 
 #include <string>
 
-#include "scanplan/util/file_util.h"
 #include "scanplan/io/json_fields.h"
+#include "scanplan/util/file_util.h"
 
 namespace scanplan {
 namespace {
