@@ -39,15 +39,21 @@ Prepared Prepare(const GuidedImage& image) {
     const uint8_t* d = f.Descriptor(i);
     int sum = 0;
     int bins = 0;
+    bool saturated = false;
     for (int k = 0; k < 128; ++k) {
       sum += static_cast<int>(d[k]) * d[k];
       bins += d[k] != 0 ? 1 : 0;
+      saturated = saturated || d[k] == 255;
     }
-    // A descriptor with one bin or none is the empty one of a keypoint with
-    // no gradient around it (on the photo's last row): COLMAP 3.8 writes it
-    // as all zeros or as 255 and zeros, differently from run to run (a NaN
-    // made a byte). Neither is matched, so the matches stay the same.
-    p.norms[i] = bins < 2 ? 0.0f : std::sqrt(static_cast<float>(sum));
+    // COLMAP 3.8's SIFT leaves the descriptor of a keypoint in a photo's
+    // last rows unset, and writes it differently from run to run: all
+    // zeros, 255 and zeros, or 255 and some hundred small bytes (a NaN and
+    // whatever the memory held). A real SIFT descriptor never has a 255 bin
+    // (each bin is clipped at 0.2 of the unit vector before it is scaled by
+    // 512, so 255 needs nearly all of it in four bins or fewer; none of the
+    // 623,467 of the castle's survey has one but those). Such a descriptor
+    // is not matched, so the matches are the same every run.
+    p.norms[i] = bins < 2 || saturated ? 0.0f : std::sqrt(static_cast<float>(sum));
   }
   return p;
 }

@@ -29,7 +29,9 @@ Rigid3d PoseB() {
 }
 
 // `n` points 8-12 m in front, seen by both; random descriptors per point
-// (angles between two of them are about 0.7 rad, near max_distance), and
+// (bytes up to 160: no real SIFT bin reaches 255, and the matcher ignores
+// one that does; angles between two of them are about 0.7 rad, near
+// max_distance), and
 // in B the same descriptor with +-3 of noise, B's features shuffled.
 // truth[i] = B's index of A's feature i.
 struct Pair {
@@ -41,7 +43,7 @@ struct Pair {
 Pair MakePair(int n, uint32_t seed = 7) {
   std::mt19937 rng(seed);
   std::uniform_real_distribution<double> x(-2, 3), y(-2.5, 2.5), z(8, 12);
-  std::uniform_int_distribution<int> byte(0, 255), noise(-3, 3);
+  std::uniform_int_distribution<int> byte(0, 160), noise(-3, 3);
   const Camera camera = TestCamera();
   Pair pair;
   std::vector<int> order(n);
@@ -61,7 +63,7 @@ Pair MakePair(int n, uint32_t seed = 7) {
     pair.truth[i] = j;
     pair.b.keypoints[j] = camera.ImgFromCam(PoseB() * p).cast<float>();
     for (int k = 0; k < 128; ++k) {
-      pair.b.descriptors[128 * j + k] = static_cast<uint8_t>(std::clamp(d[k] + noise(rng), 0, 255));
+      pair.b.descriptors[128 * j + k] = static_cast<uint8_t>(std::clamp(d[k] + noise(rng), 0, 163));
     }
   }
   return pair;
@@ -138,23 +140,29 @@ TEST(GuidedMatchingTest, LookAlikesOnTheLineAtImpossibleDepthsAreIgnored) {
 }
 
 TEST(GuidedMatchingTest, EmptyDescriptorsMatchNothing) {
-  // COLMAP 3.8 writes the empty descriptor of a keypoint with no gradient
-  // around it as all zeros or as 255 and zeros, from run to run. Feature 3
-  // and its true match get 255 and zeros, feature 4 and its match zeros: a
-  // perfect pair each by the descriptor, yet neither is matched.
+  // COLMAP 3.8 leaves the descriptor of a keypoint on a photo's last rows
+  // unset and writes it, from run to run, as all zeros, as 255 and zeros, or
+  // as 255 and a hundred small bytes (found in two castle runs). Features
+  // 3, 4 and 5 and their true matches get one form each: a perfect pair by
+  // the descriptor, yet none is matched.
   Pair pair = MakePair(50);
-  for (const int i : {3, 4}) {
+  for (const int i : {3, 4, 5}) {
     uint8_t* in_a = pair.a.descriptors.data() + 128 * i;
     uint8_t* in_b = pair.b.descriptors.data() + 128 * pair.truth[i];
     std::fill(in_a, in_a + 128, 0);
     std::fill(in_b, in_b + 128, 0);
     if (i == 3) in_a[0] = in_b[0] = 255;
+    if (i == 5) {
+      in_a[0] = in_b[0] = 255;
+      for (int k = 1; k < 110; ++k) in_a[k] = in_b[k] = static_cast<uint8_t>(2 + k % 9);
+    }
   }
   const std::vector<std::pair<int, int>> matches = Match(pair);
-  EXPECT_EQ(matches.size(), 48u);
+  EXPECT_EQ(matches.size(), 47u);
   EXPECT_FALSE(Has(matches, 3, pair.truth[3]));
   EXPECT_FALSE(Has(matches, 4, pair.truth[4]));
-  EXPECT_TRUE(Has(matches, 5, pair.truth[5]));
+  EXPECT_FALSE(Has(matches, 5, pair.truth[5]));
+  EXPECT_TRUE(Has(matches, 6, pair.truth[6]));
 }
 
 TEST(GuidedMatchingTest, CamerasAtOneCentreGiveNoMatches) {
