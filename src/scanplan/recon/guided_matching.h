@@ -79,7 +79,9 @@ struct GuidedImage {
 
 // The matches of A and B as (feature of A, feature of B), ascending by A's
 // feature. Cameras at the same centre (no baseline, no epipolar geometry)
-// give no matches. Deterministic.
+// give no matches. A descriptor with fewer than two non-zero bins or with a
+// 255 bin (no real SIFT descriptor has one: COLMAP's unset ones, which
+// differ from run to run) matches nothing. Deterministic.
 std::vector<std::pair<int, int>> MatchGuided(const GuidedImage& a, const GuidedImage& b,
                                              const GuidedMatchingOptions& options = {});
 
