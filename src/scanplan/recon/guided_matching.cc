@@ -24,6 +24,11 @@ struct Prepared {
   std::vector<float> norms;
 };
 
+// The photo's last rows, whose keypoints COLMAP 3.8 gives unset descriptors
+// (measured up to 4.9 rows from the bottom; 6 leaves a margin and drops
+// about 0.7 % of the keypoints).
+constexpr float kUnsetDescriptorRows = 6.0f;
+
 Prepared Prepare(const GuidedImage& image) {
   const ColmapFeatures& f = *image.features;
   const Eigen::Matrix3d world_from_cam =
@@ -46,14 +51,16 @@ Prepared Prepare(const GuidedImage& image) {
       saturated = saturated || d[k] == 255;
     }
     // COLMAP 3.8's SIFT leaves the descriptor of a keypoint in a photo's
-    // last rows unset, and writes it differently from run to run: all
-    // zeros, 255 and zeros, or 255 and some hundred small bytes (a NaN and
-    // whatever the memory held). A real SIFT descriptor never has a 255 bin
-    // (each bin is clipped at 0.2 of the unit vector before it is scaled by
-    // 512, so 255 needs nearly all of it in four bins or fewer; none of the
-    // 623,467 of the castle's survey has one but those). Such a descriptor
-    // is not matched, so the matches are the same every run.
-    p.norms[i] = bins < 2 || saturated ? 0.0f : std::sqrt(static_cast<float>(sum));
+    // last rows unset and writes whatever the memory held, differently from
+    // run to run: all zeros, 255 and zeros, 255 and about a hundred small
+    // bytes, or a hundred small bytes (castle and block surveys, 640 x 480
+    // photos: every such descriptor within 4.9 rows of the bottom). A
+    // keypoint in the last kUnsetDescriptorRows rows, a descriptor with fewer
+    // than two non-zero bins, or one with a 255 bin (no real SIFT bin
+    // reaches it: each is clipped at 0.2 of the unit vector before the
+    // scaling by 512) is not matched, so the matches are the same every run.
+    const bool last_rows = f.keypoints[i].y() >= image.camera.height - kUnsetDescriptorRows;
+    p.norms[i] = bins < 2 || saturated || last_rows ? 0.0f : std::sqrt(static_cast<float>(sum));
   }
   return p;
 }

@@ -79,9 +79,10 @@ struct GuidedImage {
 
 // The matches of A and B as (feature of A, feature of B), ascending by A's
 // feature. Cameras at the same centre (no baseline, no epipolar geometry)
-// give no matches. A descriptor with fewer than two non-zero bins or with a
-// 255 bin (no real SIFT descriptor has one: COLMAP's unset ones, which
-// differ from run to run) matches nothing. Deterministic.
+// give no matches. A keypoint in a photo's last 6 rows, a descriptor with
+// fewer than two non-zero bins or one with a 255 bin (COLMAP's unset
+// descriptors, which differ from run to run; no real SIFT descriptor has a
+// 255 bin) matches nothing. Deterministic.
 std::vector<std::pair<int, int>> MatchGuided(const GuidedImage& a, const GuidedImage& b,
                                              const GuidedMatchingOptions& options = {});
 

@@ -165,6 +165,29 @@ TEST(GuidedMatchingTest, EmptyDescriptorsMatchNothing) {
   EXPECT_TRUE(Has(matches, 6, pair.truth[6]));
 }
 
+// COLMAP's unset descriptors also come as a hundred small bytes, like a
+// real one, but only on a photo's last rows: keypoints within 6 rows of A's
+// bottom edge (here A's photo ends just below its lowest feature) are not
+// matched, the rest are.
+TEST(GuidedMatchingTest, KeypointsOnThePhotosLastRowsMatchNothing) {
+  const Pair pair = MakePair(50);
+  float lowest = 0.0f;
+  for (const Eigen::Vector2f& k : pair.a.keypoints) lowest = std::max(lowest, k.y());
+  Camera short_photo = TestCamera();
+  short_photo.height = static_cast<int>(std::ceil(lowest)) + 2;
+  int in_last_rows = 0;
+  for (const Eigen::Vector2f& k : pair.a.keypoints) in_last_rows += k.y() >= short_photo.height - 6;
+  ASSERT_GE(in_last_rows, 1);
+  const std::vector<std::pair<int, int>> matches =
+      MatchGuided({.features = &pair.a, .camera = short_photo, .cam_from_world = PoseA()},
+                  {.features = &pair.b, .camera = TestCamera(), .cam_from_world = PoseB()});
+  EXPECT_EQ(matches.size(), static_cast<size_t>(50 - in_last_rows));
+  for (int i = 0; i < 50; ++i) {
+    EXPECT_EQ(Has(matches, i, pair.truth[i]), pair.a.keypoints[i].y() < short_photo.height - 6)
+        << i;
+  }
+}
+
 TEST(GuidedMatchingTest, CamerasAtOneCentreGiveNoMatches) {
   const Pair pair = MakePair(20);
   EXPECT_TRUE(MatchGuided({.features = &pair.a, .camera = TestCamera(), .cam_from_world = PoseA()},
