@@ -25,8 +25,7 @@ struct Prepared {
 };
 
 // The photo's last rows, whose keypoints COLMAP 3.8 gives unset descriptors
-// (measured up to 4.9 rows from the bottom; 6 leaves a margin and drops
-// about 0.7 % of the keypoints).
+// (docs/experiments.md, "one COLMAP thread": how many rows, and what it costs).
 constexpr float kUnsetDescriptorRows = 6.0f;
 
 Prepared Prepare(const GuidedImage& image) {
@@ -50,15 +49,12 @@ Prepared Prepare(const GuidedImage& image) {
       bins += d[k] != 0 ? 1 : 0;
       saturated = saturated || d[k] == 255;
     }
-    // COLMAP 3.8's SIFT leaves the descriptor of a keypoint in a photo's
-    // last rows unset and writes whatever the memory held, differently from
-    // run to run: all zeros, 255 and zeros, 255 and about a hundred small
-    // bytes, or a hundred small bytes (castle and block surveys, 640 x 480
-    // photos: every such descriptor within 4.9 rows of the bottom). A
-    // keypoint in the last kUnsetDescriptorRows rows, a descriptor with fewer
-    // than two non-zero bins, or one with a 255 bin (no real SIFT bin
-    // reaches it: each is clipped at 0.2 of the unit vector before the
-    // scaling by 512) is not matched, so the matches are the same every run.
+    // An unset descriptor holds whatever the memory held, differently from
+    // run to run: all zeros, 255 and zeros, or a hundred small bytes with or
+    // without a 255. A keypoint in the last rows, a descriptor with fewer
+    // than two non-zero bins, or one with a 255 bin (no real SIFT bin reaches
+    // it: each is clipped at 0.2 of the unit vector before the scaling by
+    // 512) is not matched, so the matches are the same every run.
     const bool last_rows = f.keypoints[i].y() >= image.camera.height - kUnsetDescriptorRows;
     p.norms[i] = bins < 2 || saturated || last_rows ? 0.0f : std::sqrt(static_cast<float>(sum));
   }
